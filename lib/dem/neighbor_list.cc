@@ -423,16 +423,25 @@ void NeighborList::build(const Particles& p, const Domain& domain, double skin, 
     for (int d = 0; d < 3; ++d) total *= std::max(1.0, std::floor(lengths[d] / cell_size));
     if (total > limit) cell_size *= std::cbrt(total / limit) * 1.0001;
   }
+  // A periodic axis needs at least two cells of the cut-off 2 R_max + skin: then a pair is
+  // within the cut-off through at most one periodic image (two images d and L - d both below
+  // the cut-off would need L < 2 (2 R_max + skin)), so the search, which visits a two-cell
+  // axis's other cell twice (as the cell before and the cell after, with opposite shifts),
+  // lists each pair once, with its one image in range. (Before the twelfth session three
+  // cells were required; two let a thin periodic slice, as a cement mill's chamber 2, take a
+  // larger skin.) The margin 1e-9 keeps a length of exactly two cut-offs, where both images
+  // would sit at the cut-off and rounding could let both in, out.
+  const double cut_off = 2 * r_max + skin;
   for (int d = 0; d < 3; ++d) {
     cells_[d] = std::max(1, static_cast<int>(std::floor(lengths[d] / cell_size)));
-    if (domain.periodic[d] && cells_[d] < 3 && lengths[d] >= 3 * (2 * r_max + skin)) {
-      cells_[d] = 3;
-    }
     if (domain.periodic[d] && cells_[d] < 3) {
+      cells_[d] = lengths[d] >= 3 * cut_off ? 3 : lengths[d] >= 2 * cut_off * (1 + 1e-9) ? 2 : 0;
+    }
+    if (cells_[d] == 0) {
       throw ConfigError(fmt::format(
-          "periodic box length {:.6g} m along axis {} is shorter than 3 × (2 R_max + skin) = "
+          "periodic box length {:.6g} m along axis {} is not longer than 2 × (2 R_max + skin) = "
           "{:.6g} m; enlarge the box or make that axis non-periodic",
-          lengths[d], "xyz"[d], 3 * (2 * r_max + skin)));
+          lengths[d], "xyz"[d], 2 * cut_off));
     }
     cells_[d] = std::min(cells_[d], 1 << 20);
   }
@@ -613,7 +622,9 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
         }
       }
     }
-    // A j is listed once (each neighbouring cell is visited once), so the order is total.
+    // A j is listed once (each neighbouring cell is visited once, or, along a two-cell periodic
+    // axis, twice with shifts of which at most one brings j within the cut-off), so the order
+    // is total.
     std::sort(local.begin(), local.begin() + std::ptrdiff_t(m),
               [](const Entry& u, const Entry& v) { return u.j < v.j; });
     offset[i + 1] = uint32_t(m);

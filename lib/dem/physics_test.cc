@@ -7,10 +7,12 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "core/error.h"
 #include "dem/rng.h"
 #include "dem/simulation.h"
 #include "dem/test_util.h"
@@ -304,13 +306,15 @@ struct PairRun {
   int64_t builds = 0;
 };
 
-PairRun pair_across(bool periodic) {
+// The pair starts at x = `length` - 1.5 mm moving in +x; a periodic box of that length in x
+// (else an open one).
+PairRun pair_across(bool periodic, double length = 0.012) {
   SimulationOptions o;
   o.dt = 1e-6;
   o.skin = 0.05 * kRadius;
   Domain d;
   d.lo = {0, -0.01, -0.01};
-  d.hi = {0.012, 0.01, 0.01};
+  d.hi = {length, 0.01, 0.01};
   if (!periodic) d.hi.x = 0.1;
   d.periodic = {periodic, false, false};
   Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), o);
@@ -318,11 +322,11 @@ PairRun pair_across(bool periodic) {
   ParticleInit a;
   a.radius = kRadius;
   a.density = kDensity;
-  a.position = {0.0105, 0, 0};
+  a.position = {length - 0.0015, 0, 0};
   a.velocity = {1.0, 0, 0.005};
   a.id = 0;
   ParticleInit b = a;
-  b.position = {0.0105 - 1.999 * kRadius, 0, 0};
+  b.position = {length - 0.0015 - 1.999 * kRadius, 0, 0};
   b.velocity = {1.0, 0, -0.005};
   b.id = 1;
   sim.add_particle(a);
@@ -369,6 +373,99 @@ TEST(Periodic, ParticleCrossingTheBoundaryKeepsItsContact) {
   EXPECT_GT(shear_scale, 1e-8);  // the tangential spring was really loaded
   EXPECT_LT(max_dev, 1e-12);
   EXPECT_LT(max_shear_dev, 1e-6 * shear_scale);
+}
+
+TEST(Periodic, TwoCellAxisListsEachPairThroughItsOneImageInReach) {
+  // A periodic x of 4.2 mm holds two cells of the cut-off 2R + skin = 2.05 mm: the search
+  // visits the other cell as the one before and the one after, with opposite shifts. The pair,
+  // in contact (centres ~2 mm apart), also sees its other image 2.2 mm away, outside the
+  // cut-off: one contact, followed across the boundary as in the open box (to round-off grown
+  // over 4000 steps, as above).
+  const PairRun periodic = pair_across(true, 0.0042);
+  const PairRun open = pair_across(false, 0.0042);
+  EXPECT_TRUE(periodic.always_touching);
+  EXPECT_TRUE(open.always_touching);
+  EXPECT_GT(periodic.builds, 3);
+  double max_dev = 0;
+  for (std::size_t k = 0; k < open.separation.size(); ++k) {
+    max_dev = std::max(max_dev, norm(periodic.separation[k] - open.separation[k]));
+  }
+  EXPECT_LT(max_dev, 1e-12);
+}
+
+TEST(Periodic, TwoCellAxesListTheSamePairsAsTheMinimumImage) {
+  // 120 spheres of radii 0.8-1.1 mm at random in a box periodic in x and z with two cells each
+  // (4.7 and 4.8 mm against a cut-off of 2.2 + 0.1 mm) and five in y: the list holds every
+  // pair within R_i + R_j + skin by the minimum image, once, and nothing else.
+  SimulationOptions o;
+  o.dt = 1e-9;
+  o.skin = 0.1e-3;
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {4.7e-3, 12e-3, 4.8e-3};
+  d.periodic = {true, false, true};
+  Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), o);
+  const int n = 120;
+  for (int k = 0; k < n; ++k) {
+    ParticleInit p;
+    p.radius = (0.8 + 0.3 * counter_uniform(21, 0, k, 3)) * kRadius;
+    p.density = kDensity;
+    p.position = {d.hi.x * counter_uniform(21, 0, k, 0), d.hi.y * counter_uniform(21, 0, k, 1),
+                  d.hi.z * counter_uniform(21, 0, k, 2)};
+    p.id = k;
+    sim.add_particle(p);
+  }
+  sim.step();
+  const auto& p = sim.particles();
+  const auto& nl = sim.neighbors();
+  std::set<std::pair<int64_t, int64_t>> listed;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (uint32_t s = nl.offset[i]; s < nl.offset[i + 1]; ++s) {
+      const int64_t a = p.id[i], b = p.id[nl.neighbor[s]];
+      EXPECT_TRUE(listed.insert({std::min(a, b), std::max(a, b)}).second) << a << " " << b;
+    }
+  }
+  // The list was built at set-up, before the step moved anything by more than ~1e-12 m.
+  std::set<std::pair<int64_t, int64_t>> expected;
+  int borderline = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      Vec3 del = p.position[i] - p.position[j];
+      del.x -= d.hi.x * std::round(del.x / d.hi.x);
+      del.z -= d.hi.z * std::round(del.z / d.hi.z);
+      const double cut = p.radius[i] + p.radius[j] + o.skin;
+      if (std::abs(norm(del) - cut) < 1e-9) ++borderline;
+      if (norm(del) < cut)
+        expected.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
+    }
+  }
+  EXPECT_EQ(borderline, 0);
+  EXPECT_GT(expected.size(), 300u);
+  EXPECT_EQ(listed, expected);
+}
+
+TEST(Periodic, AxisShorterThanTwoCutOffsIsRefusedWithTheLengths) {
+  SimulationOptions o;
+  o.dt = 1e-7;
+  o.skin = 0.1e-3;
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = {4.1e-3, 12e-3, 12e-3};  // 2 × (2R + skin) = 4.2 mm
+  d.periodic = {true, false, false};
+  Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), o);
+  ParticleInit p;
+  p.radius = kRadius;
+  p.density = kDensity;
+  p.position = {2e-3, 6e-3, 6e-3};
+  sim.add_particle(p);
+  try {
+    sim.step();
+    FAIL() << "a 4.1 mm periodic axis was accepted";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("0.0041"), std::string::npos) << what;
+    EXPECT_NE(what.find("0.0042"), std::string::npos) << what;
+  }
 }
 
 TEST(Energy, NoSecularDriftOverTenThousandStepsOfADenseSystem) {

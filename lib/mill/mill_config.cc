@@ -52,7 +52,7 @@ DrumGeometry read_drum(const Section& s, const std::filesystem::path& config_dir
   DrumGeometry g;
   g.diameter = s.quantity("diameter", "m", Range::positive(), 4.4);  // the paper's cement mill
   g.slice_length = s.quantity("slice_length", "m", Range::positive(),
-                              0.3);  // our choice: the engine needs 3 cells of the largest ball
+                              0.3);  // our choice: 3.3 of chamber 1's largest balls
   if (s.contains("critical_fraction")) {
     g.critical_fraction = s.quantity("critical_fraction", "%", Range{0.0, 1.5, false, true});
     g.speed = g.critical_fraction * critical_speed(g.diameter);

@@ -239,12 +239,13 @@ MillModel build_drum(const MillConfig& c) {
   }
   const double d_small = c.clinker.enabled ? c.clinker.diameter_min : c.balls.diameter_min;
   const double skin = c.run.skin > 0 ? c.run.skin : 0.1 * d_small;
-  if (g.slice_length < 3.0 * (c.balls.diameter_max + skin)) {
-    // The engine's periodic cell list needs three cells of (largest diameter + skin).
+  if (!(g.slice_length >= 2.0 * (c.balls.diameter_max + skin) * (1 + 1e-9))) {
+    // The engine's periodic cell list needs two cells of (largest diameter + skin), so that a
+    // pair is within reach through one periodic image only (NeighborList::build).
     throw ConfigError(fmt::format(
-        "mill.slice_length = {:.4g} m: the periodic slice must be at least 3 × (largest ball "
+        "mill.slice_length = {:.4g} m: the periodic slice must be longer than 2 × (largest ball "
         "{:.4g} m + run.skin {:.4g} m) = {:.4g} m; lengthen the slice or lower run.skin",
-        g.slice_length, c.balls.diameter_max, skin, 3.0 * (c.balls.diameter_max + skin)));
+        g.slice_length, c.balls.diameter_max, skin, 2.0 * (c.balls.diameter_max + skin)));
   }
   dem::Domain domain;
   domain.lo = {-R - 0.05, -R - 0.05, 0};
