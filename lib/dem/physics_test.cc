@@ -4,6 +4,7 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -393,18 +394,28 @@ TEST(Periodic, TwoCellAxisListsEachPairThroughItsOneImageInReach) {
   EXPECT_LT(max_dev, 1e-12);
 }
 
+Domain box_from_origin(Vec3 hi, std::array<bool, 3> periodic) {
+  Domain d;
+  d.lo = {0, 0, 0};
+  d.hi = hi;
+  d.periodic = periodic;
+  return d;
+}
+
+SimulationOptions options_with(double dt, double skin) {
+  SimulationOptions o;
+  o.dt = dt;
+  o.skin = skin;
+  return o;
+}
+
 TEST(Periodic, TwoCellAxesListTheSamePairsAsTheMinimumImage) {
   // 120 spheres of radii 0.8-1.1 mm at random in a box periodic in x and z with two cells each
   // (4.7 and 4.8 mm against a cut-off of 2.2 + 0.1 mm) and five in y: the list holds every
   // pair within R_i + R_j + skin by the minimum image, once, and nothing else.
-  SimulationOptions o;
-  o.dt = 1e-9;
-  o.skin = 0.1e-3;
-  Domain d;
-  d.lo = {0, 0, 0};
-  d.hi = {4.7e-3, 12e-3, 4.8e-3};
-  d.periodic = {true, false, true};
-  Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), o);
+  const double skin = 0.1e-3;
+  Domain d = box_from_origin({4.7e-3, 12e-3, 4.8e-3}, {true, false, true});
+  Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), options_with(1e-9, skin));
   const int n = 120;
   for (int k = 0; k < n; ++k) {
     ParticleInit p;
@@ -433,7 +444,7 @@ TEST(Periodic, TwoCellAxesListTheSamePairsAsTheMinimumImage) {
       Vec3 del = p.position[i] - p.position[j];
       del.x -= d.hi.x * std::round(del.x / d.hi.x);
       del.z -= d.hi.z * std::round(del.z / d.hi.z);
-      const double cut = p.radius[i] + p.radius[j] + o.skin;
+      const double cut = p.radius[i] + p.radius[j] + skin;
       if (std::abs(norm(del) - cut) < 1e-9) ++borderline;
       if (norm(del) < cut)
         expected.insert({std::min(p.id[i], p.id[j]), std::max(p.id[i], p.id[j])});
@@ -445,14 +456,9 @@ TEST(Periodic, TwoCellAxesListTheSamePairsAsTheMinimumImage) {
 }
 
 TEST(Periodic, AxisShorterThanTwoCutOffsIsRefusedWithTheLengths) {
-  SimulationOptions o;
-  o.dt = 1e-7;
-  o.skin = 0.1e-3;
-  Domain d;
-  d.lo = {0, 0, 0};
-  d.hi = {4.1e-3, 12e-3, 12e-3};  // 2 × (2R + skin) = 4.2 mm
-  d.periodic = {true, false, false};
-  Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), o);
+  // 2 × (2R + skin) = 4.2 mm.
+  const Domain d = box_from_origin({4.1e-3, 12e-3, 12e-3}, {true, false, false});
+  Simulation sim(d, single_material<HertzMindlin>(hertz(0.5, 0.5)), options_with(1e-7, 0.1e-3));
   ParticleInit p;
   p.radius = kRadius;
   p.density = kDensity;
