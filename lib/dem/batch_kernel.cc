@@ -1,5 +1,14 @@
 #include "dem/batch_kernel.h"
 
+#include <climits>
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#include <immintrin.h>
+#define CLINKER_WIDE_CULL 1
+#else
+#define CLINKER_WIDE_CULL 0
+#endif
+
 namespace clinker::dem::internal {
 namespace {
 
@@ -181,7 +190,159 @@ CLINKER_LAW(law_22, false, true, true, kLarge)
 CLINKER_LAW(law_23, true, true, true, kLarge)
 #undef CLINKER_LAW
 
+#if CLINKER_WIDE_CULL
+#define CLINKER_WIDE __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
+
+// Positions of 8 partners (Vec3, 3 doubles each), as x, y and z vectors: one masked 3-double load
+// each, then transposed in registers (on this machine 8 such loads cost far less than 3 gathers).
+// Lanes from `count` on repeat the last partner.
+CLINKER_WIDE inline void load_partners(const double* __restrict xs, const uint32_t* __restrict j,
+                                       uint32_t count, __m512d& px, __m512d& py, __m512d& pz) {
+  const uint32_t last = count - 1;
+  auto at = [xs, j, last](uint32_t k) CLINKER_WIDE {
+    return _mm256_maskz_loadu_pd(0x7, xs + 3 * std::size_t(j[std::min(k, last)]));
+  };
+  auto pair = [&at](uint32_t k) CLINKER_WIDE {
+    return _mm512_insertf64x4(_mm512_castpd256_pd512(at(k)), at(k + 1), 1);
+  };
+  const __m512d p0 = pair(0), p1 = pair(2), p2 = pair(4), p3 = pair(6);
+  // p0 = (x0 y0 z0 - x1 y1 z1 -), p1 = (x2 ... z3 -), ...
+  const __m512i xy = _mm512_setr_epi64(0, 4, 8, 12, 1, 5, 9, 13);
+  const __m512i zz = _mm512_setr_epi64(2, 6, 10, 14, 2, 6, 10, 14);
+  const __m512i low = _mm512_setr_epi64(0, 1, 2, 3, 8, 9, 10, 11);
+  const __m512i high = _mm512_setr_epi64(4, 5, 6, 7, 12, 13, 14, 15);
+  const __m512d xy03 = _mm512_permutex2var_pd(p0, xy, p1);  // x0..x3 y0..y3
+  const __m512d xy47 = _mm512_permutex2var_pd(p2, xy, p3);
+  const __m512d z03 = _mm512_permutex2var_pd(p0, zz, p1);
+  const __m512d z47 = _mm512_permutex2var_pd(p2, zz, p3);
+  px = _mm512_permutex2var_pd(xy03, low, xy47);
+  py = _mm512_permutex2var_pd(xy03, high, xy47);
+  pz = _mm512_permutex2var_pd(z03, low, z47);
+}
+
+// cull_slots, 8 slots a lane each: per particle, its slots in groups of 8 (the last one masked;
+// its idle lanes load the last slot's partner again), each lane the scalar loop's operations on
+// the same operands (x_j + shift only where the slot has an image, del = x_i - x_j,
+// (dx dx + dy dy) + dz dz < radsum radsum), so its decisions are the scalar loop's. The touching
+// and the ended slots are compressed into consecutive lanes and stored as 8 whole lanes (so the
+// arrays need 8 entries of room past the chunk's slots); the owners are one broadcast store a
+// group, advanced by the same count.
+template <bool kUniform, bool kExcluded>
+CLINKER_WIDE std::size_t cull_slots_wide_as(
+    const Vec3* __restrict x, const double* __restrict radius, const uint32_t* __restrict offset,
+    const uint32_t* __restrict neighbor, const uint8_t* __restrict image,
+    const uint32_t* __restrict contact, const uint8_t* __restrict excluded,
+    const Vec3* __restrict shifts, std::size_t b, std::size_t e, uint32_t* __restrict slot,
+    uint32_t* __restrict owner, uint32_t* __restrict reset, uint32_t* __restrict reset_owner,
+    std::size_t& n_reset, double uniform_radsum) {
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  const double* xs = &x[0].x;
+  const double* ss = &shifts[0].x;
+  const __m256i lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m256i no_contact = _mm256_set1_epi32(int(NeighborList::kNoContact));
+  const __m128i no_shift = _mm_set1_epi8(char(NeighborList::kNoShift));
+  const __m512d uniform_rs2 = _mm512_set1_pd(uniform_radsum * uniform_radsum);
+  std::size_t n = 0, r = 0;
+  for (std::size_t i = b; i < e; ++i) {
+    const __m512d xix = _mm512_set1_pd(x[i].x), xiy = _mm512_set1_pd(x[i].y),
+                  xiz = _mm512_set1_pd(x[i].z);
+    const __m512d ri = _mm512_set1_pd(kUniform ? 0.0 : radius[i]);
+    const __m256i owner_i = _mm256_set1_epi32(int(i));
+    const uint32_t s_end = offset[i + 1];
+    for (uint32_t s = offset[i]; s < s_end; s += 8) {
+      const uint32_t count = std::min<uint32_t>(8, s_end - s);
+      const __mmask8 m = __mmask8((1u << count) - 1u);
+      __m512d xjx, xjy, xjz;
+      load_partners(xs, neighbor + s, count, xjx, xjy, xjz);
+      const __m128i img = _mm_maskz_loadu_epi8(__mmask16(m), image + s);
+      const __mmask8 shifted = __mmask8(_mm_mask_cmpneq_epi8_mask(__mmask16(m), img, no_shift));
+      if (shifted) {
+        const __m256i k = _mm256_cvtepu8_epi32(img);
+        const __m256i k3 = _mm256_add_epi32(_mm256_add_epi32(k, k), k);
+        const __m512d zero = _mm512_setzero_pd();
+        xjx = _mm512_mask_add_pd(xjx, shifted, xjx,
+                                 _mm512_mask_i32gather_pd(zero, shifted, k3, ss, 8));
+        xjy = _mm512_mask_add_pd(xjy, shifted, xjy,
+                                 _mm512_mask_i32gather_pd(zero, shifted, k3, ss + 1, 8));
+        xjz = _mm512_mask_add_pd(xjz, shifted, xjz,
+                                 _mm512_mask_i32gather_pd(zero, shifted, k3, ss + 2, 8));
+      }
+      const __m512d dx = _mm512_sub_pd(xix, xjx), dy = _mm512_sub_pd(xiy, xjy),
+                    dz = _mm512_sub_pd(xiz, xjz);
+      const __m512d d2 = _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(dx, dx), _mm512_mul_pd(dy, dy)),
+                                       _mm512_mul_pd(dz, dz));
+      __m512d rs2 = uniform_rs2;
+      if constexpr (!kUniform) {
+        const __m256i j = _mm256_maskz_loadu_epi32(m, neighbor + s);
+        const __m512d rj = _mm512_mask_i32gather_pd(_mm512_setzero_pd(), m, j, radius, 8);
+        const __m512d radsum = _mm512_add_pd(ri, rj);
+        rs2 = _mm512_mul_pd(radsum, radsum);
+      }
+      __mmask8 in = _mm512_mask_cmp_pd_mask(m, d2, rs2, _CMP_LT_OQ);
+      if constexpr (kExcluded) {
+        const __m128i ex = _mm_maskz_loadu_epi8(__mmask16(m), excluded + s);
+        in &= __mmask8(_mm_mask_cmpeq_epi8_mask(__mmask16(m), ex, _mm_setzero_si128()));
+      }
+      const __m256i c = _mm256_maskz_loadu_epi32(m, contact + s);
+      const __mmask8 ended = __mmask8(_mm256_mask_cmpneq_epi32_mask(m, c, no_contact) & ~in);
+      const __m256i slots = _mm256_add_epi32(_mm256_set1_epi32(int(s)), lanes);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(slot + n),
+                          _mm256_maskz_compress_epi32(in, slots));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(owner + n), owner_i);
+      n += std::size_t(__builtin_popcount(in));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(reset + r),
+                          _mm256_maskz_compress_epi32(ended, slots));
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(reset_owner + r), owner_i);
+      r += std::size_t(__builtin_popcount(ended));
+    }
+  }
+  n_reset = r;
+  return n;
+}
+#undef CLINKER_WIDE
+#endif
+
 }  // namespace
+
+bool wide_cull_available(std::size_t particles) {
+#if CLINKER_WIDE_CULL
+  // The gathers' indices are 32-bit and signed: 3 j must fit.
+  static const bool cpu = __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") &&
+                          __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq");
+  return cpu && particles < std::size_t(INT32_MAX / 3);
+#else
+  (void)particles;
+  return false;
+#endif
+}
+
+template <bool kUniform>
+std::size_t cull_slots_wide(const Vec3* x, const double* radius, const uint32_t* offset,
+                            const uint32_t* neighbor, const uint8_t* image, const uint32_t* contact,
+                            const uint8_t* excluded, const Vec3* shifts, std::size_t b,
+                            std::size_t e, uint32_t* slot, uint32_t* owner, uint32_t* reset,
+                            uint32_t* reset_owner, std::size_t& n_reset, double uniform_radsum) {
+#if CLINKER_WIDE_CULL
+  return (excluded ? cull_slots_wide_as<kUniform, true>
+                   : cull_slots_wide_as<kUniform, false>)(x, radius, offset, neighbor, image,
+                                                          contact, excluded, shifts, b, e, slot,
+                                                          owner, reset, reset_owner, n_reset,
+                                                          uniform_radsum);
+#else
+  return cull_slots<kUniform>(x, radius, offset, neighbor, image, contact, excluded, shifts, b, e,
+                              slot, owner, reset, reset_owner, n_reset, uniform_radsum);
+#endif
+}
+template std::size_t cull_slots_wide<true>(const Vec3*, const double*, const uint32_t*,
+                                           const uint32_t*, const uint8_t*, const uint32_t*,
+                                           const uint8_t*, const Vec3*, std::size_t, std::size_t,
+                                           uint32_t*, uint32_t*, uint32_t*, uint32_t*, std::size_t&,
+                                           double);
+template std::size_t cull_slots_wide<false>(const Vec3*, const double*, const uint32_t*,
+                                            const uint32_t*, const uint8_t*, const uint32_t*,
+                                            const uint8_t*, const Vec3*, std::size_t, std::size_t,
+                                            uint32_t*, uint32_t*, uint32_t*, uint32_t*,
+                                            std::size_t&, double);
 
 void lammps_law_batch(const LammpsHertzHistory::Params& p, bool update, double dt, double* const* f,
                       std::size_t n, bool energy, const UniformPair* uniform, std::size_t stride) {

@@ -47,6 +47,8 @@ struct PairBatch {
   // every thread is under 2 % of the particles' memory budget (400 bytes each), so that a small
   // system does not pay for it (set with `uniform`, from thread 0's batch).
   bool large_chunks = false;
+  // Whether the cull takes its AVX-512 form (wide_cull_available; set with `uniform`).
+  bool wide_cull = false;
   static bool large_chunks_fit(std::size_t particles, int threads) {
     return double(kFields * kLarge * sizeof(double)) * threads <= 0.02 * 400.0 * double(particles);
   }
@@ -165,6 +167,18 @@ __attribute__((noinline)) std::size_t cull_slots(
   n_reset = r;
   return n;
 }
+
+// Sweep A1 with AVX-512 (batch_kernel.cc): cull_slots's outputs, bitwise (every lane performs
+// the scalar loop's operations), 8 slots at a time; `slot`, `owner`, `reset` and `reset_owner`
+// need room for 8 entries past the chunk's slots. Only where wide_cull_available() says the CPU
+// has it (checked at run time; the rest of the library is built for generic x86-64).
+bool wide_cull_available(std::size_t particles);
+template <bool kUniform>
+std::size_t cull_slots_wide(const Vec3* x, const double* radius, const uint32_t* offset,
+                            const uint32_t* neighbor, const uint8_t* image, const uint32_t* contact,
+                            const uint8_t* excluded, const Vec3* shifts, std::size_t b,
+                            std::size_t e, uint32_t* slot, uint32_t* owner, uint32_t* reset,
+                            uint32_t* reset_owner, std::size_t& n_reset, double uniform_radsum);
 
 // Sweep A2: the law's inputs of the n touching pairs, as the generic loop computes them.
 // Field k of a batch whose fields are kCap apart (0: the pointer table's stride).
@@ -436,6 +450,7 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
   const UniformPair u = UniformPair::of(shape.radius, shape.mass);
   const bool fused = kLedger && !(c.max_duration < std::numeric_limits<double>::infinity());
   const std::size_t slot_limit = shape.large_chunks ? PairBatch::kLarge : PairBatch::kSmall;
+  const bool wide = shape.wide_cull;
   // Sweeps A2, B, C of one chunk, with the batch's fields kCap apart (0: variable).
   auto sweeps = [&]<std::size_t kCap>(std::integral_constant<std::size_t, kCap>, std::size_t b,
                                       std::size_t e_end, std::size_t n, std::size_t n_reset) {
@@ -484,12 +499,15 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
     // most, unless one particle alone has more. Where a chunk ends changes no result.
     std::size_t e_end = std::min(end, b + kChunk);
     while (e_end > b + 1 && offset[e_end] - offset[b] > slot_limit) --e_end;
-    batch.reserve(offset[e_end] - offset[b]);
+    batch.reserve(offset[e_end] - offset[b] + 8);
     std::size_t n_reset = 0;
-    const std::size_t n = cull_slots<kUniform>(
-        p.position.data(), p.radius.data(), offset, nl.neighbor.data(), nl.image.data(),
-        nl.contact.data(), excluded, shifts, b, e_end, batch.slot.data(), batch.i.data(),
-        batch.reset.data(), batch.reset_owner.data(), n_reset, u.radsum);
+    const std::size_t n =
+        (wide ? cull_slots_wide<kUniform>
+              : cull_slots<kUniform>)(p.position.data(), p.radius.data(), offset,
+                                      nl.neighbor.data(), nl.image.data(), nl.contact.data(),
+                                      excluded, shifts, b, e_end, batch.slot.data(), batch.i.data(),
+                                      batch.reset.data(), batch.reset_owner.data(), n_reset,
+                                      u.radsum);
     batch.reserve_pairs(n);
     for (std::size_t r = 0; r < n_reset; ++r) {
       batch.reset_contact[r] = nl.contact[batch.reset[r]];

@@ -1,0 +1,103 @@
+// The batched loop's AVX-512 cull (batch_kernel.h, cull_slots_wide) against the scalar cull: the
+// same touching slots, owners and ended contacts, in the same order, on random lists.
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstdlib>
+#include <vector>
+
+#include "dem/batch_kernel.h"
+#include "dem/rng.h"
+
+namespace clinker::dem::internal {
+namespace {
+
+struct CullOut {
+  std::size_t n = 0, n_reset = 0;
+  std::vector<uint32_t> slot, owner, reset, reset_owner;
+};
+
+// A random list over `particles` spheres in a 4 mm box: 0-19 slots a particle (groups of 8 with
+// every tail length), partners anywhere, a quarter of the slots with a periodic image, a third
+// holding a contact, and (with `excluded`) a tenth marked excluded. Radii 0.8-1.2 mm, or all
+// 1 mm with `uniform`; about a third of the pairs touch.
+TEST(BatchKernel, WideCullEqualsTheScalarCull) {
+  if (!wide_cull_available(1000)) GTEST_SKIP() << "no AVX-512 on this CPU: the wide cull is unused";
+  const char* env = std::getenv("CLINKER_TEST_SEED");
+  const uint64_t seed = env ? std::strtoull(env, nullptr, 10) : 12;
+  std::printf("seed %llu (CLINKER_TEST_SEED)\n", static_cast<unsigned long long>(seed));
+  const std::size_t particles = 1000;
+  uint64_t counter = 0;
+  auto u = [&](uint64_t stream) { return counter_uniform(seed, 0, stream, counter++); };
+  for (const bool uniform : {true, false}) {
+    for (const bool with_excluded : {false, true}) {
+      std::vector<Vec3> x(particles);
+      std::vector<double> radius(particles, 1e-3);
+      for (std::size_t i = 0; i < particles; ++i) {
+        x[i] = {4e-3 * u(1), 4e-3 * u(1), 4e-3 * u(1)};
+        if (!uniform) radius[i] = 1e-3 * (0.8 + 0.4 * u(2));
+      }
+      std::vector<Vec3> shifts(27);
+      for (std::size_t k = 0; k < 27; ++k) {
+        if (k != NeighborList::kNoShift) shifts[k] = {2e-3 * (u(3) - 0.5), 2e-3 * (u(3) - 0.5), 0};
+      }
+      std::vector<uint32_t> offset(particles + 1, 0), neighbor, contact;
+      std::vector<uint8_t> image, excluded;
+      for (std::size_t i = 0; i < particles; ++i) {
+        const std::size_t slots = std::size_t(20 * u(4));
+        for (std::size_t k = 0; k < slots; ++k) {
+          neighbor.push_back(uint32_t(double(particles) * u(5)));
+          image.push_back(u(6) < 0.25 ? uint8_t(27 * u(6)) : NeighborList::kNoShift);
+          contact.push_back(u(7) < 1.0 / 3 ? uint32_t(contact.size()) : NeighborList::kNoContact);
+          excluded.push_back(u(8) < 0.1 ? 1 : 0);
+        }
+        offset[i + 1] = uint32_t(neighbor.size());
+      }
+      const uint8_t* ex = with_excluded ? excluded.data() : nullptr;
+      std::size_t touching = 0, ended = 0;
+      // Chunks of up to 64 particles, as the pass cuts them; the outputs need 8 entries of room.
+      for (std::size_t b = 0; b < particles; b += 64) {
+        const std::size_t e = std::min(particles, b + 64);
+        const std::size_t room = offset[e] - offset[b] + 8;
+        CullOut scalar, wide;
+        for (CullOut* o : {&scalar, &wide}) {
+          o->slot.assign(room, 0);
+          o->owner.assign(room, 0);
+          o->reset.assign(room, 0);
+          o->reset_owner.assign(room, 0);
+        }
+        auto run = [&](auto cull, CullOut& o) {
+          o.n = cull(x.data(), radius.data(), offset.data(), neighbor.data(), image.data(),
+                     contact.data(), ex, shifts.data(), b, e, o.slot.data(), o.owner.data(),
+                     o.reset.data(), o.reset_owner.data(), o.n_reset, 2e-3);
+        };
+        if (uniform) {
+          run(cull_slots<true>, scalar);
+          run(cull_slots_wide<true>, wide);
+        } else {
+          run(cull_slots<false>, scalar);
+          run(cull_slots_wide<false>, wide);
+        }
+        ASSERT_EQ(wide.n, scalar.n) << "chunk " << b;
+        ASSERT_EQ(wide.n_reset, scalar.n_reset) << "chunk " << b;
+        for (std::size_t k = 0; k < scalar.n; ++k) {
+          ASSERT_EQ(wide.slot[k], scalar.slot[k]) << "chunk " << b << " pair " << k;
+          ASSERT_EQ(wide.owner[k], scalar.owner[k]) << "chunk " << b << " pair " << k;
+        }
+        for (std::size_t k = 0; k < scalar.n_reset; ++k) {
+          ASSERT_EQ(wide.reset[k], scalar.reset[k]) << "chunk " << b << " ended " << k;
+          ASSERT_EQ(wide.reset_owner[k], scalar.reset_owner[k]) << "chunk " << b << " ended " << k;
+        }
+        touching += scalar.n;
+        ended += scalar.n_reset;
+      }
+      // The case is a real one: many pairs touch, many contacts end, many do not.
+      EXPECT_GT(touching, neighbor.size() / 5);
+      EXPECT_LT(touching, neighbor.size() * 4 / 5);
+      EXPECT_GT(ended, neighbor.size() / 20);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace clinker::dem::internal
