@@ -24,6 +24,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/check.h"
 #include "dem/contact_laws.h"
 #include "dem/force_kernels.h"
 
@@ -32,6 +33,7 @@ namespace clinker::dem::internal {
 // Scratch of one thread: structure of arrays, one entry per touching pair of the chunk.
 struct PairBatch {
   static constexpr std::size_t kFields = 33;
+  static constexpr std::size_t kChunk = 64;  // particles per chunk, at most
   std::size_t capacity = 0, pair_stride = 0;
   std::vector<double> storage;
   std::vector<uint32_t> slot, j, i, contact, reset, reset_owner, reset_contact;
@@ -300,53 +302,67 @@ __attribute__((noinline)) void scatter_pairs(
   [[maybe_unused]] const double* __restrict es = batch_field<kCap>(f, kEs);
   [[maybe_unused]] const double* __restrict eel = batch_field<kCap>(f, kEel);
   [[maybe_unused]] const double* __restrict ov = batch_field<kCap>(f, kOv);
-  std::size_t e = 0;
-  for (std::size_t i = b; i < e_end; ++i) {
+  // i's sums over its pairs (fi, ti and the energy terms, each from zero in pair order, as the
+  // generic loop sums them), accumulated per particle of the chunk in one loop over the pairs and
+  // applied after it: looping over the particles and each one's pairs, the inner loop's exit
+  // (0-3 pairs a particle) was mispredicted about once a particle. Applying i's sums after the
+  // later particles' pairs changes no operation's operands: those pairs add to partners j > i'
+  // > i only.
+  const std::size_t chunk = e_end - b;
+  CLINKER_CHECK(chunk <= PairBatch::kChunk);
+  Vec3 fi_of[PairBatch::kChunk], ti_of[PairBatch::kChunk];
+  [[maybe_unused]] double e_of[3][PairBatch::kChunk];
+  std::fill(fi_of, fi_of + chunk, Vec3{});
+  std::fill(ti_of, ti_of + chunk, Vec3{});
+  if constexpr (kEnergy) {
+    for (auto& terms : e_of) std::fill(terms, terms + chunk, 0.0);
+  }
+  for (std::size_t e = 0; e < n; ++e) {
+    const uint32_t i = owner[e];
+    const std::size_t k = i - b;
     const double ri = kUniform ? uniform_radius : radius[i];
-    Vec3 fi{}, ti{};
-    [[maybe_unused]] double e_normal = 0, e_shear = 0, e_elastic = 0;
-    for (; e < n && owner[e] == i; ++e) {
-      const uint32_t s = slot[e], j = partner[e];
-      uint32_t cid = contact_of[e];
-      const Vec3 xi{sx[e], sy[e], sz[e]};
-      if (cid != NeighborList::kNoContact) {
-        shear[cid] = xi;
-        if constexpr (kSums) {
-          LifeSums& h = sums[cid];
-          h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-          h.normal_dissipated += en[e];
-          h.shear_dissipated += es[e];
-        }
-      } else {
-        cid = out.start(s, xi);
-        contact[s] = cid;
-        if constexpr (kSums) {
-          LifeSums& h = out.starts->life_sums.emplace_back();
-          LifeStart& st = out.starts->life_start.emplace_back();
-          start_life(h, st, batch_kinematics(f, e, ri, kUniform ? uniform_radius : radius[j]),
-                     time);
-          h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-          h.normal_dissipated += en[e];
-          h.shear_dissipated += es[e];
-        }
+    const uint32_t s = slot[e], j = partner[e];
+    uint32_t cid = contact_of[e];
+    const Vec3 xi{sx[e], sy[e], sz[e]};
+    if (cid != NeighborList::kNoContact) {
+      shear[cid] = xi;
+      if constexpr (kSums) {
+        LifeSums& h = sums[cid];
+        h.max_overlap = std::max(h.max_overlap, float(ov[e]));
+        h.normal_dissipated += en[e];
+        h.shear_dissipated += es[e];
       }
-      const Vec3 force{fx[e], fy[e], fz[e]};
-      const Vec3 tor{tx[e], ty[e], tz[e]};
-      fi += force;
-      const Vec3 tj = (kUniform ? uniform_radius : radius[j]) * tor;
-      ti -= ri * tor;
-      if constexpr (kSerial) {
-        fo[j] -= force;
-        tq[j] -= tj;
-      } else {
-        out.to_j(s, j, force, tj, fo, tq);
-      }
-      if constexpr (kEnergy) {
-        e_normal += en[e];
-        e_shear += es[e];
-        e_elastic += eel[e];
+    } else {
+      cid = out.start(s, xi);
+      contact[s] = cid;
+      if constexpr (kSums) {
+        LifeSums& h = out.starts->life_sums.emplace_back();
+        LifeStart& st = out.starts->life_start.emplace_back();
+        start_life(h, st, batch_kinematics(f, e, ri, kUniform ? uniform_radius : radius[j]), time);
+        h.max_overlap = std::max(h.max_overlap, float(ov[e]));
+        h.normal_dissipated += en[e];
+        h.shear_dissipated += es[e];
       }
     }
+    const Vec3 force{fx[e], fy[e], fz[e]};
+    const Vec3 tor{tx[e], ty[e], tz[e]};
+    fi_of[k] += force;
+    const Vec3 tj = (kUniform ? uniform_radius : radius[j]) * tor;
+    ti_of[k] -= ri * tor;
+    if constexpr (kSerial) {
+      fo[j] -= force;
+      tq[j] -= tj;
+    } else {
+      out.to_j(s, j, force, tj, fo, tq);
+    }
+    if constexpr (kEnergy) {
+      e_of[0][k] += en[e];
+      e_of[1][k] += es[e];
+      e_of[2][k] += eel[e];
+    }
+  }
+  for (std::size_t i = b; i < e_end; ++i) {
+    const Vec3 fi = fi_of[i - b], ti = ti_of[i - b];
     if constexpr (kSerial) {
       fo[i] += fi;
       tq[i] += ti;
@@ -355,9 +371,9 @@ __attribute__((noinline)) void scatter_pairs(
       out.own(i, fi, ti, mass[i], gravity, fo, tq);
     }
     if constexpr (kEnergy) {
-      energy[3 * i] = e_normal;
-      energy[3 * i + 1] = e_shear;
-      energy[3 * i + 2] = e_elastic;
+      energy[3 * i] = e_of[0][i - b];
+      energy[3 * i + 1] = e_of[1][i - b];
+      energy[3 * i + 2] = e_of[2][i - b];
     }
   }
 }
@@ -440,7 +456,7 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
                                  std::size_t begin, std::size_t end, ContactOut& out, Vec3 gravity,
                                  PairBatch& batch, std::vector<CollisionRecord>* records,
                                  const PairBatch& shape) {
-  constexpr std::size_t kChunk = 64;  // particles per batch
+  constexpr std::size_t kChunk = PairBatch::kChunk;
   Particles& p = *c.particles;
   NeighborList& nl = *c.list;
   const uint32_t* offset = nl.offset.data();
