@@ -302,25 +302,10 @@ __attribute__((noinline)) void scatter_pairs(
   [[maybe_unused]] const double* __restrict es = batch_field<kCap>(f, kEs);
   [[maybe_unused]] const double* __restrict eel = batch_field<kCap>(f, kEel);
   [[maybe_unused]] const double* __restrict ov = batch_field<kCap>(f, kOv);
-  // i's sums over its pairs (fi, ti and the energy terms, each from zero in pair order, as the
-  // generic loop sums them), accumulated per particle of the chunk in one loop over the pairs and
-  // applied after it: looping over the particles and each one's pairs, the inner loop's exit
-  // (0-3 pairs a particle) was mispredicted about once a particle. Applying i's sums after the
-  // later particles' pairs changes no operation's operands: those pairs add to partners j > i'
-  // > i only.
-  const std::size_t chunk = e_end - b;
-  CLINKER_CHECK(chunk <= PairBatch::kChunk);
-  Vec3 fi_of[PairBatch::kChunk], ti_of[PairBatch::kChunk];
-  [[maybe_unused]] double e_of[3][PairBatch::kChunk];
-  std::fill(fi_of, fi_of + chunk, Vec3{});
-  std::fill(ti_of, ti_of + chunk, Vec3{});
-  if constexpr (kEnergy) {
-    for (auto& terms : e_of) std::fill(terms, terms + chunk, 0.0);
-  }
-  for (std::size_t e = 0; e < n; ++e) {
-    const uint32_t i = owner[e];
-    const std::size_t k = i - b;
-    const double ri = kUniform ? uniform_radius : radius[i];
+  // Pair e of particle i (radius ri): its spring, contact and life, the force and torque on j,
+  // and i's sums (each from zero in pair order, as the generic loop sums them).
+  auto pair_terms = [&](std::size_t e, double ri, Vec3& fi, Vec3& ti, double& e_normal,
+                        double& e_shear, double& e_elastic) {
     const uint32_t s = slot[e], j = partner[e];
     uint32_t cid = contact_of[e];
     const Vec3 xi{sx[e], sy[e], sz[e]};
@@ -346,9 +331,9 @@ __attribute__((noinline)) void scatter_pairs(
     }
     const Vec3 force{fx[e], fy[e], fz[e]};
     const Vec3 tor{tx[e], ty[e], tz[e]};
-    fi_of[k] += force;
+    fi += force;
     const Vec3 tj = (kUniform ? uniform_radius : radius[j]) * tor;
-    ti_of[k] -= ri * tor;
+    ti -= ri * tor;
     if constexpr (kSerial) {
       fo[j] -= force;
       tq[j] -= tj;
@@ -356,13 +341,14 @@ __attribute__((noinline)) void scatter_pairs(
       out.to_j(s, j, force, tj, fo, tq);
     }
     if constexpr (kEnergy) {
-      e_of[0][k] += en[e];
-      e_of[1][k] += es[e];
-      e_of[2][k] += eel[e];
+      e_normal += en[e];
+      e_shear += es[e];
+      e_elastic += eel[e];
     }
-  }
-  for (std::size_t i = b; i < e_end; ++i) {
-    const Vec3 fi = fi_of[i - b], ti = ti_of[i - b];
+  };
+  // i's sums applied: f_i is final then (the later particles' pairs add to partners j > i only).
+  auto own_terms = [&](std::size_t i, Vec3 fi, Vec3 ti, double e_normal, double e_shear,
+                       double e_elastic) {
     if constexpr (kSerial) {
       fo[i] += fi;
       tq[i] += ti;
@@ -371,9 +357,43 @@ __attribute__((noinline)) void scatter_pairs(
       out.own(i, fi, ti, mass[i], gravity, fo, tq);
     }
     if constexpr (kEnergy) {
-      energy[3 * i] = e_of[0][i - b];
-      energy[3 * i + 1] = e_of[1][i - b];
-      energy[3 * i + 2] = e_of[2][i - b];
+      energy[3 * i] = e_normal;
+      energy[3 * i + 1] = e_shear;
+      energy[3 * i + 2] = e_elastic;
+    }
+  };
+  if constexpr (kSerial) {
+    // One loop over the chunk's pairs, i's sums kept per particle of the chunk and applied after
+    // it: looping over the particles and each one's pairs, the inner loop's exit (0-3 pairs a
+    // particle) was mispredicted about once a particle. Applying i's sums after the later
+    // particles' pairs changes no operation's operands: those pairs add to partners j > i' > i.
+    // (In the parallel form the same was slower: docs/dem.md, "Measured", twelfth session.)
+    const std::size_t chunk = e_end - b;
+    CLINKER_CHECK(chunk <= PairBatch::kChunk);
+    Vec3 fi_of[PairBatch::kChunk], ti_of[PairBatch::kChunk];
+    double e_of[3][PairBatch::kChunk];
+    std::fill(fi_of, fi_of + chunk, Vec3{});
+    std::fill(ti_of, ti_of + chunk, Vec3{});
+    if constexpr (kEnergy) {
+      for (auto& terms : e_of) std::fill(terms, terms + chunk, 0.0);
+    }
+    for (std::size_t e = 0; e < n; ++e) {
+      const std::size_t k = owner[e] - b;
+      const double ri = kUniform ? uniform_radius : radius[owner[e]];
+      pair_terms(e, ri, fi_of[k], ti_of[k], e_of[0][k], e_of[1][k], e_of[2][k]);
+    }
+    for (std::size_t i = b; i < e_end; ++i) {
+      const std::size_t k = i - b;
+      own_terms(i, fi_of[k], ti_of[k], e_of[0][k], e_of[1][k], e_of[2][k]);
+    }
+  } else {
+    std::size_t e = 0;
+    for (std::size_t i = b; i < e_end; ++i) {
+      const double ri = kUniform ? uniform_radius : radius[i];
+      Vec3 fi{}, ti{};
+      double e_normal = 0, e_shear = 0, e_elastic = 0;
+      for (; e < n && owner[e] == i; ++e) pair_terms(e, ri, fi, ti, e_normal, e_shear, e_elastic);
+      own_terms(i, fi, ti, e_normal, e_shear, e_elastic);
     }
   }
 }
@@ -517,13 +537,17 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
     while (e_end > b + 1 && offset[e_end] - offset[b] > slot_limit) --e_end;
     batch.reserve(offset[e_end] - offset[b] + 8);
     std::size_t n_reset = 0;
+    // The wide cull where the chunk has at least 4 slots a particle (the chute, 5.8): with fewer
+    // (the bed, 2.9) most of its 8 lanes idle, and it was slower than the scalar cull (docs/dem.md,
+    // "Measured", twelfth session).
+    const bool wide_chunk = wide && offset[e_end] - offset[b] >= 4 * (e_end - b);
     const std::size_t n =
-        (wide ? cull_slots_wide<kUniform>
-              : cull_slots<kUniform>)(p.position.data(), p.radius.data(), offset,
-                                      nl.neighbor.data(), nl.image.data(), nl.contact.data(),
-                                      excluded, shifts, b, e_end, batch.slot.data(), batch.i.data(),
-                                      batch.reset.data(), batch.reset_owner.data(), n_reset,
-                                      u.radsum);
+        (wide_chunk ? cull_slots_wide<kUniform>
+                    : cull_slots<kUniform>)(p.position.data(), p.radius.data(), offset,
+                                            nl.neighbor.data(), nl.image.data(), nl.contact.data(),
+                                            excluded, shifts, b, e_end, batch.slot.data(),
+                                            batch.i.data(), batch.reset.data(),
+                                            batch.reset_owner.data(), n_reset, u.radsum);
     batch.reserve_pairs(n);
     for (std::size_t r = 0; r < n_reset; ++r) {
       batch.reset_contact[r] = nl.contact[batch.reset[r]];
