@@ -5,8 +5,9 @@
 // sqrt → divide → law → Coulomb is latency-bound and branchy. Here a chunk of particles is
 // processed in three sweeps:
 //   A. cull: for every slot, the distance test, with a branch-free compaction of the touching
-//      pairs (every slot writes, the count advances only for a touching one); then their other
-//      inputs are gathered into a structure-of-arrays batch;
+//      pairs (every slot writes, the count advances only for a touching one; with AVX-512, 8
+//      slots at a time, cull_slots_wide); then their other inputs are gathered into a
+//      structure-of-arrays batch;
 //   B. law: the law over the batch, straight-line code with selects instead of branches, which
 //      the compiler vectorises (2 doubles per SSE2 register on generic x86-64);
 //   C. scatter: forces and torques added in exactly the order of the generic serial loop (or
