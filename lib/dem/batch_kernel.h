@@ -5,8 +5,9 @@
 // sqrt → divide → law → Coulomb is latency-bound and branchy. Here a chunk of particles is
 // processed in three sweeps:
 //   A. cull: for every slot, the distance test, with a branch-free compaction of the touching
-//      pairs (every slot writes, the count advances only for a touching one); then their other
-//      inputs are gathered into a structure-of-arrays batch;
+//      pairs (every slot writes, the count advances only for a touching one; with AVX-512, 8
+//      slots at a time, cull_slots_wide); then their other inputs are gathered into a
+//      structure-of-arrays batch;
 //   B. law: the law over the batch, straight-line code with selects instead of branches, which
 //      the compiler vectorises (2 doubles per SSE2 register on generic x86-64);
 //   C. scatter: forces and torques added in exactly the order of the generic serial loop (or
@@ -24,6 +25,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "core/check.h"
 #include "dem/contact_laws.h"
 #include "dem/force_kernels.h"
 
@@ -32,6 +34,7 @@ namespace clinker::dem::internal {
 // Scratch of one thread: structure of arrays, one entry per touching pair of the chunk.
 struct PairBatch {
   static constexpr std::size_t kFields = 33;
+  static constexpr std::size_t kChunk = 64;  // particles per chunk, at most
   std::size_t capacity = 0, pair_stride = 0;
   std::vector<double> storage;
   std::vector<uint32_t> slot, j, i, contact, reset, reset_owner, reset_contact;
@@ -47,6 +50,8 @@ struct PairBatch {
   // every thread is under 2 % of the particles' memory budget (400 bytes each), so that a small
   // system does not pay for it (set with `uniform`, from thread 0's batch).
   bool large_chunks = false;
+  // Whether the cull takes its AVX-512 form (wide_cull_available; set with `uniform`).
+  bool wide_cull = false;
   static bool large_chunks_fit(std::size_t particles, int threads) {
     return double(kFields * kLarge * sizeof(double)) * threads <= 0.02 * 400.0 * double(particles);
   }
@@ -165,6 +170,18 @@ __attribute__((noinline)) std::size_t cull_slots(
   n_reset = r;
   return n;
 }
+
+// Sweep A1 with AVX-512 (batch_kernel.cc): cull_slots's outputs, bitwise (every lane performs
+// the scalar loop's operations), 8 slots at a time; `slot`, `owner`, `reset` and `reset_owner`
+// need room for 8 entries past the chunk's slots. Only where wide_cull_available() says the CPU
+// has it (checked at run time; the rest of the library is built for generic x86-64).
+bool wide_cull_available(std::size_t particles);
+template <bool kUniform>
+std::size_t cull_slots_wide(const Vec3* x, const double* radius, const uint32_t* offset,
+                            const uint32_t* neighbor, const uint8_t* image, const uint32_t* contact,
+                            const uint8_t* excluded, const Vec3* shifts, std::size_t b,
+                            std::size_t e, uint32_t* slot, uint32_t* owner, uint32_t* reset,
+                            uint32_t* reset_owner, std::size_t& n_reset, double uniform_radsum);
 
 // Sweep A2: the law's inputs of the n touching pairs, as the generic loop computes them.
 // Field k of a batch whose fields are kCap apart (0: the pointer table's stride).
@@ -286,53 +303,53 @@ __attribute__((noinline)) void scatter_pairs(
   [[maybe_unused]] const double* __restrict es = batch_field<kCap>(f, kEs);
   [[maybe_unused]] const double* __restrict eel = batch_field<kCap>(f, kEel);
   [[maybe_unused]] const double* __restrict ov = batch_field<kCap>(f, kOv);
-  std::size_t e = 0;
-  for (std::size_t i = b; i < e_end; ++i) {
-    const double ri = kUniform ? uniform_radius : radius[i];
-    Vec3 fi{}, ti{};
-    [[maybe_unused]] double e_normal = 0, e_shear = 0, e_elastic = 0;
-    for (; e < n && owner[e] == i; ++e) {
-      const uint32_t s = slot[e], j = partner[e];
-      uint32_t cid = contact_of[e];
-      const Vec3 xi{sx[e], sy[e], sz[e]};
-      if (cid != NeighborList::kNoContact) {
-        shear[cid] = xi;
-        if constexpr (kSums) {
-          LifeSums& h = sums[cid];
-          h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-          h.normal_dissipated += en[e];
-          h.shear_dissipated += es[e];
-        }
-      } else {
-        cid = out.start(s, xi);
-        contact[s] = cid;
-        if constexpr (kSums) {
-          LifeSums& h = out.starts->life_sums.emplace_back();
-          LifeStart& st = out.starts->life_start.emplace_back();
-          start_life(h, st, batch_kinematics(f, e, ri, kUniform ? uniform_radius : radius[j]),
-                     time);
-          h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-          h.normal_dissipated += en[e];
-          h.shear_dissipated += es[e];
-        }
+  // Pair e of particle i (radius ri): its spring, contact and life, the force and torque on j,
+  // and i's sums (each from zero in pair order, as the generic loop sums them).
+  auto pair_terms = [&](std::size_t e, double ri, Vec3& fi, Vec3& ti, double& e_normal,
+                        double& e_shear, double& e_elastic) {
+    const uint32_t s = slot[e], j = partner[e];
+    uint32_t cid = contact_of[e];
+    const Vec3 xi{sx[e], sy[e], sz[e]};
+    if (cid != NeighborList::kNoContact) {
+      shear[cid] = xi;
+      if constexpr (kSums) {
+        LifeSums& h = sums[cid];
+        h.max_overlap = std::max(h.max_overlap, float(ov[e]));
+        h.normal_dissipated += en[e];
+        h.shear_dissipated += es[e];
       }
-      const Vec3 force{fx[e], fy[e], fz[e]};
-      const Vec3 tor{tx[e], ty[e], tz[e]};
-      fi += force;
-      const Vec3 tj = (kUniform ? uniform_radius : radius[j]) * tor;
-      ti -= ri * tor;
-      if constexpr (kSerial) {
-        fo[j] -= force;
-        tq[j] -= tj;
-      } else {
-        out.to_j(s, j, force, tj, fo, tq);
-      }
-      if constexpr (kEnergy) {
-        e_normal += en[e];
-        e_shear += es[e];
-        e_elastic += eel[e];
+    } else {
+      cid = out.start(s, xi);
+      contact[s] = cid;
+      if constexpr (kSums) {
+        LifeSums& h = out.starts->life_sums.emplace_back();
+        LifeStart& st = out.starts->life_start.emplace_back();
+        start_life(h, st, batch_kinematics(f, e, ri, kUniform ? uniform_radius : radius[j]), time);
+        h.max_overlap = std::max(h.max_overlap, float(ov[e]));
+        h.normal_dissipated += en[e];
+        h.shear_dissipated += es[e];
       }
     }
+    const Vec3 force{fx[e], fy[e], fz[e]};
+    const Vec3 tor{tx[e], ty[e], tz[e]};
+    fi += force;
+    const Vec3 tj = (kUniform ? uniform_radius : radius[j]) * tor;
+    ti -= ri * tor;
+    if constexpr (kSerial) {
+      fo[j] -= force;
+      tq[j] -= tj;
+    } else {
+      out.to_j(s, j, force, tj, fo, tq);
+    }
+    if constexpr (kEnergy) {
+      e_normal += en[e];
+      e_shear += es[e];
+      e_elastic += eel[e];
+    }
+  };
+  // i's sums applied: f_i is final then (the later particles' pairs add to partners j > i only).
+  auto own_terms = [&](std::size_t i, Vec3 fi, Vec3 ti, double e_normal, double e_shear,
+                       double e_elastic) {
     if constexpr (kSerial) {
       fo[i] += fi;
       tq[i] += ti;
@@ -344,6 +361,40 @@ __attribute__((noinline)) void scatter_pairs(
       energy[3 * i] = e_normal;
       energy[3 * i + 1] = e_shear;
       energy[3 * i + 2] = e_elastic;
+    }
+  };
+  if constexpr (kSerial) {
+    // One loop over the chunk's pairs, i's sums kept per particle of the chunk and applied after
+    // it: looping over the particles and each one's pairs, the inner loop's exit (0-3 pairs a
+    // particle) was mispredicted about once a particle. Applying i's sums after the later
+    // particles' pairs changes no operation's operands: those pairs add to partners j > i' > i.
+    // (In the parallel form the same was slower: docs/dem.md, "Measured", twelfth session.)
+    const std::size_t chunk = e_end - b;
+    CLINKER_CHECK(chunk <= PairBatch::kChunk);
+    Vec3 fi_of[PairBatch::kChunk], ti_of[PairBatch::kChunk];
+    double e_of[3][PairBatch::kChunk];
+    std::fill(fi_of, fi_of + chunk, Vec3{});
+    std::fill(ti_of, ti_of + chunk, Vec3{});
+    if constexpr (kEnergy) {
+      for (auto& terms : e_of) std::fill(terms, terms + chunk, 0.0);
+    }
+    for (std::size_t e = 0; e < n; ++e) {
+      const std::size_t k = owner[e] - b;
+      const double ri = kUniform ? uniform_radius : radius[owner[e]];
+      pair_terms(e, ri, fi_of[k], ti_of[k], e_of[0][k], e_of[1][k], e_of[2][k]);
+    }
+    for (std::size_t i = b; i < e_end; ++i) {
+      const std::size_t k = i - b;
+      own_terms(i, fi_of[k], ti_of[k], e_of[0][k], e_of[1][k], e_of[2][k]);
+    }
+  } else {
+    std::size_t e = 0;
+    for (std::size_t i = b; i < e_end; ++i) {
+      const double ri = kUniform ? uniform_radius : radius[i];
+      Vec3 fi{}, ti{};
+      double e_normal = 0, e_shear = 0, e_elastic = 0;
+      for (; e < n && owner[e] == i; ++e) pair_terms(e, ri, fi, ti, e_normal, e_shear, e_elastic);
+      own_terms(i, fi, ti, e_normal, e_shear, e_elastic);
     }
   }
 }
@@ -426,7 +477,7 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
                                  std::size_t begin, std::size_t end, ContactOut& out, Vec3 gravity,
                                  PairBatch& batch, std::vector<CollisionRecord>* records,
                                  const PairBatch& shape) {
-  constexpr std::size_t kChunk = 64;  // particles per batch
+  constexpr std::size_t kChunk = PairBatch::kChunk;
   Particles& p = *c.particles;
   NeighborList& nl = *c.list;
   const uint32_t* offset = nl.offset.data();
@@ -436,6 +487,7 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
   const UniformPair u = UniformPair::of(shape.radius, shape.mass);
   const bool fused = kLedger && !(c.max_duration < std::numeric_limits<double>::infinity());
   const std::size_t slot_limit = shape.large_chunks ? PairBatch::kLarge : PairBatch::kSmall;
+  const bool wide = shape.wide_cull;
   // Sweeps A2, B, C of one chunk, with the batch's fields kCap apart (0: variable).
   auto sweeps = [&]<std::size_t kCap>(std::integral_constant<std::size_t, kCap>, std::size_t b,
                                       std::size_t e_end, std::size_t n, std::size_t n_reset) {
@@ -484,12 +536,19 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
     // most, unless one particle alone has more. Where a chunk ends changes no result.
     std::size_t e_end = std::min(end, b + kChunk);
     while (e_end > b + 1 && offset[e_end] - offset[b] > slot_limit) --e_end;
-    batch.reserve(offset[e_end] - offset[b]);
+    batch.reserve(offset[e_end] - offset[b] + 8);
     std::size_t n_reset = 0;
-    const std::size_t n = cull_slots<kUniform>(
-        p.position.data(), p.radius.data(), offset, nl.neighbor.data(), nl.image.data(),
-        nl.contact.data(), excluded, shifts, b, e_end, batch.slot.data(), batch.i.data(),
-        batch.reset.data(), batch.reset_owner.data(), n_reset, u.radsum);
+    // The wide cull where the chunk has at least 4 slots a particle (the chute, 5.8): with fewer
+    // (the bed, 2.9) most of its 8 lanes idle, and it was slower than the scalar cull (docs/dem.md,
+    // "Measured", twelfth session).
+    const bool wide_chunk = wide && offset[e_end] - offset[b] >= 4 * (e_end - b);
+    const std::size_t n =
+        (wide_chunk ? cull_slots_wide<kUniform>
+                    : cull_slots<kUniform>)(p.position.data(), p.radius.data(), offset,
+                                            nl.neighbor.data(), nl.image.data(), nl.contact.data(),
+                                            excluded, shifts, b, e_end, batch.slot.data(),
+                                            batch.i.data(), batch.reset.data(),
+                                            batch.reset_owner.data(), n_reset, u.radsum);
     batch.reserve_pairs(n);
     for (std::size_t r = 0; r < n_reset; ++r) {
       batch.reset_contact[r] = nl.contact[batch.reset[r]];
