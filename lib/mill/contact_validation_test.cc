@@ -402,9 +402,12 @@ TEST(MillRun, SkinIsOptionalAndMustFitTheSlice) {
   }
   EXPECT_DOUBLE_EQ(
       build_mill(config_of(drum + "[run]\nskin = \"4 mm\"\n")).simulation->options().skin, 0.004);
-  // 3 × (22 mm + 15 mm) = 111 mm > 100 mm.
+  // Two cells of (22 mm + skin) must fit the 100 mm slice (three until the twelfth session,
+  // when 15 mm was refused): 2 × (22 + 15) = 74 mm fits, 2 × (22 + 30) = 104 mm does not.
+  EXPECT_DOUBLE_EQ(
+      build_mill(config_of(drum + "[run]\nskin = \"15 mm\"\n")).simulation->options().skin, 0.015);
   try {
-    build_mill(config_of(drum + "[run]\nskin = \"15 mm\"\n"));
+    build_mill(config_of(drum + "[run]\nskin = \"30 mm\"\n"));
     ADD_FAILURE() << "a skin too large for the slice was accepted";
   } catch (const ConfigError& e) {
     EXPECT_NE(std::string(e.what()).find("run.skin"), std::string::npos) << e.what();
