@@ -435,7 +435,9 @@ void NeighborList::build(const Particles& p, const Domain& domain, double skin, 
   for (int d = 0; d < 3; ++d) {
     cells_[d] = std::max(1, static_cast<int>(std::floor(lengths[d] / cell_size)));
     if (domain.periodic[d] && cells_[d] < 3) {
-      cells_[d] = lengths[d] >= 3 * cut_off ? 3 : lengths[d] >= 2 * cut_off * (1 + 1e-9) ? 2 : 0;
+      cells_[d] = lengths[d] >= 3 * cut_off                         ? 3
+                  : lengths[d] >= shortest_periodic_length(cut_off) ? 2
+                                                                    : 0;
     }
     if (cells_[d] == 0) {
       throw ConfigError(fmt::format(

@@ -162,6 +162,10 @@ class NeighborList {
   void contacts_committed();
   // For checkpoints: the contact arrays restored; recounts the holes.
   void contacts_restored();
+  // The shortest periodic box length along an axis that build() accepts for a cut-off
+  // 2 R_max + skin: just over two cut-offs (a pair is then within reach through one image only;
+  // build, neighbor_list.cc, says why).
+  static double shortest_periodic_length(double cut_off) { return 2 * cut_off * (1 + 1e-9); }
   const std::array<Vec3, 27>& shifts() const { return shift_; }
   std::array<int, 3> cells() const { return cells_; }
   std::size_t bytes() const;

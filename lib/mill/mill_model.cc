@@ -7,6 +7,7 @@
 #include <numbers>
 
 #include "core/error.h"
+#include "dem/neighbor_list.h"
 #include "dem/restitution.h"
 #include "dem/rng.h"
 #include "mill/liner_mesh.h"
@@ -239,9 +240,10 @@ MillModel build_drum(const MillConfig& c) {
   }
   const double d_small = c.clinker.enabled ? c.clinker.diameter_min : c.balls.diameter_min;
   const double skin = c.run.skin > 0 ? c.run.skin : 0.1 * d_small;
-  if (!(g.slice_length >= 2.0 * (c.balls.diameter_max + skin) * (1 + 1e-9))) {
-    // The engine's periodic cell list needs two cells of (largest diameter + skin), so that a
-    // pair is within reach through one periodic image only (NeighborList::build).
+  if (!(g.slice_length >=
+        dem::NeighborList::shortest_periodic_length(c.balls.diameter_max + skin))) {
+    // The engine's periodic cell list needs two cells of (largest diameter + skin); refused
+    // here too, so that the message names the mill's keys.
     throw ConfigError(fmt::format(
         "mill.slice_length = {:.4g} m: the periodic slice must be longer than 2 × (largest ball "
         "{:.4g} m + run.skin {:.4g} m) = {:.4g} m; lengthen the slice or lower run.skin",
