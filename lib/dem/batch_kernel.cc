@@ -191,6 +191,11 @@ CLINKER_LAW(law_23, true, true, true, kLarge)
 #undef CLINKER_LAW
 
 #if CLINKER_WIDE_CULL
+// GCC 12's _mm512_insertf64x4 (avx512fintrin.h) passes an undefined vector to its builtin, and
+// -Wmaybe-uninitialized flags that inside the header wherever it is inlined: a false positive
+// (every lane of the result is defined), silenced here only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #define CLINKER_WIDE __attribute__((target("avx512f,avx512vl,avx512bw,avx512dq")))
 
 // Positions of 8 partners (Vec3, 3 doubles each), as x, y and z vectors: one masked 3-double load
@@ -300,6 +305,7 @@ CLINKER_WIDE std::size_t cull_slots_wide_as(
   return n;
 }
 #undef CLINKER_WIDE
+#pragma GCC diagnostic pop
 #endif
 
 }  // namespace
