@@ -18,6 +18,17 @@ namespace {
 constexpr double kPFloor = 1e-12;  // P clamped into [1e-12, 1 - 1e-12] in ln P, ln(1 - P)
 
 // Binomial log-likelihood term from z = -ln(1 - P) >= 0.
+// Ceres' covariance logs a glog warning on stderr ("Jacobian matrix is rank deficient", after
+// "Logging before InitGoogleLogging()") when a fit's parameters are not identified; the fit's
+// own message already says so, in words a user can act on. Fits run on one thread.
+struct QuietGlog {
+  int saved = FLAGS_minloglevel;
+  QuietGlog() { FLAGS_minloglevel = google::GLOG_ERROR; }
+  ~QuietGlog() { FLAGS_minloglevel = saved; }
+  QuietGlog(const QuietGlog&) = delete;
+  QuietGlog& operator=(const QuietGlog&) = delete;
+};
+
 template <typename T>
 T binomial_term(const T& z_in, double k, double n) {
   T z = z_in;
@@ -480,6 +491,7 @@ Fit fit_size_scaling_finite(const std::vector<double>& sizes, const std::vector<
                             2 * best_cost, sizes.size() - 3);
   ceres::Covariance::Options co;
   ceres::Covariance covariance(co);
+  const QuietGlog quiet;
   std::vector<std::pair<const double*, const double*>> blocks{{x.data(), x.data()}};
   double c[9];
   if (covariance.Compute(blocks, &problem) &&
@@ -594,6 +606,7 @@ Fit fit_t10(const std::vector<double>& specific_energy, const std::vector<double
   fit.log_likelihood = -summary.final_cost;  // Ceres' cost is SSR/2
   ceres::Covariance::Options co;
   ceres::Covariance covariance(co);
+  const QuietGlog quiet;
   std::vector<std::pair<const double*, const double*>> blocks{{p, p}};
   double c[4];
   const double dof = double(t10.size()) - 2;
@@ -683,6 +696,7 @@ std::vector<Fit> fit_tn_family(const std::vector<double>& t10, const std::vector
     fit.log_likelihood = -summary.final_cost;
     ceres::Covariance::Options co;
     ceres::Covariance covariance(co);
+    const QuietGlog quiet;
     std::vector<std::pair<const double*, const double*>> blocks{{&x, &x}};
     double c = 0;
     const double dof = double(a.size()) - 1;

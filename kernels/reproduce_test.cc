@@ -1,15 +1,15 @@
 // The shipped default kernel against a rebuild (slow; issue 5, "Shipped default"): a reduced
-// campaign, the 30 and 50 um samples of data/kernels/campaign_default.toml in both modes (128 of
-// its 192 cases: a case's seed depends on its mode, size index, energy index and replica, and
+// campaign, the 30 and 50 um samples of data/kernels/campaign_default.toml in both modes (288 of
+// its 432 cases: a case's seed depends on its mode, size index, energy index and replica, and
 // dropping the last size keeps the others' indices, so these are the shipped cases' seeds), is
 // rebuilt through the `clinker` executable and each of its (mode, size, energy) points is compared
 // with data/kernels/clinker_default.h5. The 80 um cases are left out for time (its 80 um nips
-// alone are 69 % of the campaign's element-steps, data/kernels/README.md).
+// are most of the campaign's element-steps, data/kernels/README.md).
 //
 // Statistic: the mean largest-fragment fraction of the point (R = 4 replicas in each file), by
 // Welch's t = (m_a - m_b) / sqrt(s_a^2/R_a + s_b^2/R_b) with the Welch-Satterthwaite degrees of
-// freedom, two-sided, at a family-wise confidence of 99 % over the 32 points (2 modes x 2 sizes x
-// 8 energies; Bonferroni: each point at 1 - 0.01/32). Each replica standard deviation is floored at
+// freedom, two-sided, at a family-wise confidence of 99 % over the 72 points (2 modes x 2 sizes x
+// 18 energies; Bonferroni: each point at 1 - 0.01/72). Each replica standard deviation is floored at
 // one element's mass fraction (1/elements): the model cannot resolve less, and replicas that all
 // stay whole have s = 0. With unchanged code the rebuilt cases are the shipped ones (same seeds);
 // the test is there to say when the code has moved away from the shipped file by more than its
@@ -95,7 +95,7 @@ TEST(ShippedKernel, ReducedRebuildAgreesWithinTheStatisticalError) {
     ASSERT_EQ(shipped_points.back().mean.size(), rebuilt_points.back().mean.size());
     points += int(shipped_points.back().mean.size());
   }
-  ASSERT_EQ(points, 2 * int(sizes) * 8);  // the energies of campaign_default.toml
+  ASSERT_EQ(points, 2 * int(sizes) * 18);  // the energies of campaign_default.toml
   for (std::size_t m = 0; m < modes.size(); ++m) {
     const std::string& mode = modes[m];
     const Points &a = shipped_points[m], &b = rebuilt_points[m];

@@ -15,7 +15,8 @@
 namespace clinker::population {
 namespace {
 
-// The default kernel's nip law (data/kernels/clinker_default.h5): e50 grows with d, e50 ~ d^0.93.
+// A nip law like the default kernel's (data/kernels/clinker_default.h5: e50 ~ d^0.94; these are
+// the 192-case default's parameters of 2026-12-13 to 2026-12-24): e50 grows with d, e50 ~ d^0.93.
 BreakageProbability rising_weibull(const std::string& rule) {
   BreakageProbability w;
   w.form = "weibull";
