@@ -9,8 +9,8 @@
 // Statistic: the mean largest-fragment fraction of the point (R = 4 replicas in each file), by
 // Welch's t = (m_a - m_b) / sqrt(s_a^2/R_a + s_b^2/R_b) with the Welch-Satterthwaite degrees of
 // freedom, two-sided, at a family-wise confidence of 99 % over the 72 points (2 modes x 2 sizes x
-// 18 energies; Bonferroni: each point at 1 - 0.01/72). Each replica standard deviation is floored at
-// one element's mass fraction (1/elements): the model cannot resolve less, and replicas that all
+// 18 energies; Bonferroni: each point at 1 - 0.01/72). Each replica standard deviation is floored
+// at one element's mass fraction (1/elements): the model cannot resolve less, and replicas that all
 // stay whole have s = 0. With unchanged code the rebuilt cases are the shipped ones (same seeds);
 // the test is there to say when the code has moved away from the shipped file by more than its
 // noise.
