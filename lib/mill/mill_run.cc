@@ -179,6 +179,13 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     if ((s + 1) % 1000 == 0) progress.advance(1000);
     if (loop.step < sample_steps) maybe_checkpoint();
   }
+  // n sampled revolutions are ceil(n T/dt) steps, up to n fewer than n of ceil(T/dt): the last
+  // revolution, short by that rounding only, is still recorded (over its own steps).
+  const int64_t partial = sample_steps % steps_per_rev;
+  const int64_t begun = sample_steps / steps_per_rev + (partial > 0 ? 1 : 0);
+  if (partial > 0 && steps_per_rev - partial < begun) {
+    result.revolution_power.push_back(loop.revolution_work / (static_cast<double>(partial) * dt));
+  }
   const double work = loop.work, dissipated = loop.dissipated;
   if (snapshots) {
     snapshots->finish();
