@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <utility>
 
 #include "fracture/power_law.h"
 
@@ -349,7 +350,7 @@ Fit fit_weibull_finite(const std::vector<BinomialPoint>& pts) {
   if (les.size() > 4) {
     std::vector<double> q;
     for (int k = 0; k < 4; ++k) q.push_back(les[std::size_t(k * int(les.size() - 1) / 3)]);
-    les = q;
+    les = std::move(q);
   }
   for (double le : les) {
     for (double ld0 : d0_starts(sizes)) {
