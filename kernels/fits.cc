@@ -18,7 +18,6 @@ namespace {
 
 constexpr double kPFloor = 1e-12;  // P clamped into [1e-12, 1 - 1e-12] in ln P, ln(1 - P)
 
-// Binomial log-likelihood term from z = -ln(1 - P) >= 0.
 // Ceres' covariance logs a glog warning on stderr ("Jacobian matrix is rank deficient", after
 // "Logging before InitGoogleLogging()") when a fit's parameters are not identified; the fit's
 // own message already says so, in words a user can act on. Fits run on one thread.
@@ -30,6 +29,7 @@ struct QuietGlog {
   QuietGlog& operator=(const QuietGlog&) = delete;
 };
 
+// Binomial log-likelihood term from z = -ln(1 - P) >= 0.
 template <typename T>
 T binomial_term(const T& z_in, double k, double n) {
   T z = z_in;
