@@ -18,16 +18,19 @@ namespace {
 
 constexpr double kPFloor = 1e-12;  // P clamped into [1e-12, 1 - 1e-12] in ln P, ln(1 - P)
 
-// Ceres' covariance logs a glog warning on stderr ("Jacobian matrix is rank deficient", after
-// "Logging before InitGoogleLogging()") when a fit's parameters are not identified; the fit's
-// own message already says so, in words a user can act on. Fits run on one thread.
-struct QuietGlog {
-  int saved = FLAGS_minloglevel;
-  QuietGlog() { FLAGS_minloglevel = google::GLOG_ERROR; }
-  ~QuietGlog() { FLAGS_minloglevel = saved; }
-  QuietGlog(const QuietGlog&) = delete;
-  QuietGlog& operator=(const QuietGlog&) = delete;
-};
+// The covariance of the problem's one parameter block x ((J^T J)^-1, dense) into c; false when
+// Ceres cannot compute it. Ceres then logs a glog warning on stderr ("Jacobian matrix is rank
+// deficient", after "Logging before InitGoogleLogging()"); the fit's own message says so in words
+// a user can act on, so glog is held to errors meanwhile (fits run on one thread).
+bool block_covariance(ceres::Problem& problem, const double* x, double* c) {
+  const int saved = FLAGS_minloglevel;
+  FLAGS_minloglevel = google::GLOG_ERROR;
+  ceres::Covariance covariance(ceres::Covariance::Options{});
+  const std::vector<std::pair<const double*, const double*>> blocks{{x, x}};
+  const bool ok = covariance.Compute(blocks, &problem) && covariance.GetCovarianceBlock(x, x, c);
+  FLAGS_minloglevel = saved;
+  return ok;
+}
 
 // Binomial log-likelihood term from z = -ln(1 - P) >= 0.
 template <typename T>
@@ -490,13 +493,8 @@ Fit fit_size_scaling_finite(const std::vector<double>& sizes, const std::vector<
   fit.log_likelihood = -best_cost;  // -chi2/2
   fit.message = fmt::format("weighted least squares on ln e50, chi2 = {:.3g} for {} dof",
                             2 * best_cost, sizes.size() - 3);
-  ceres::Covariance::Options co;
-  ceres::Covariance covariance(co);
-  const QuietGlog quiet;
-  std::vector<std::pair<const double*, const double*>> blocks{{x.data(), x.data()}};
   double c[9];
-  if (covariance.Compute(blocks, &problem) &&
-      covariance.GetCovarianceBlock(x.data(), x.data(), c)) {
+  if (block_covariance(problem, x.data(), c)) {
     Eigen::Matrix3d cov = Eigen::Map<Eigen::Matrix3d>(c);
     Eigen::Matrix3d j = Eigen::Vector3d(fit.values[0], fit.values[1], fit.values[2]).asDiagonal();
     to_natural<3>(&fit, cov, j);
@@ -605,14 +603,9 @@ Fit fit_t10(const std::vector<double>& specific_energy, const std::vector<double
   fit.values = {p[0], p[1]};
   fit.message = summary.BriefReport();
   fit.log_likelihood = -summary.final_cost;  // Ceres' cost is SSR/2
-  ceres::Covariance::Options co;
-  ceres::Covariance covariance(co);
-  const QuietGlog quiet;
-  std::vector<std::pair<const double*, const double*>> blocks{{p, p}};
   double c[4];
   const double dof = double(t10.size()) - 2;
-  if (summary.IsSolutionUsable() && dof > 0 && covariance.Compute(blocks, &problem) &&
-      covariance.GetCovarianceBlock(p, p, c)) {
+  if (summary.IsSolutionUsable() && dof > 0 && block_covariance(problem, p, c)) {
     const double s2 = 2 * summary.final_cost / dof;  // residual variance
     fit.covariance = {c[0] * s2, c[1] * s2, c[2] * s2, c[3] * s2};
     fit.converged = summary.termination_type == ceres::CONVERGENCE;
@@ -695,14 +688,9 @@ std::vector<Fit> fit_tn_family(const std::vector<double>& t10, const std::vector
     ceres::Solve(options, &problem, &summary);
     fit.values = {std::exp(x)};
     fit.log_likelihood = -summary.final_cost;
-    ceres::Covariance::Options co;
-    ceres::Covariance covariance(co);
-    const QuietGlog quiet;
-    std::vector<std::pair<const double*, const double*>> blocks{{&x, &x}};
     double c = 0;
     const double dof = double(a.size()) - 1;
-    if (summary.IsSolutionUsable() && std::abs(x) < 11.9 && covariance.Compute(blocks, &problem) &&
-        covariance.GetCovarianceBlock(&x, &x, &c)) {
+    if (summary.IsSolutionUsable() && std::abs(x) < 11.9 && block_covariance(problem, &x, &c)) {
       const double s2 = 2 * summary.final_cost / dof;
       fit.covariance = {c * s2 * fit.values[0] * fit.values[0]};
       fit.converged = summary.termination_type == ceres::CONVERGENCE;

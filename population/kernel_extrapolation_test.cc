@@ -15,8 +15,8 @@
 namespace clinker::population {
 namespace {
 
-// A nip law like the default kernel's (data/kernels/clinker_default.h5: e50 ~ d^0.94; these are
-// the 192-case default's parameters of 2026-12-13 to 2026-12-24): e50 grows with d, e50 ~ d^0.93.
+// A rising nip law: the fit of the 192-case default kernel of 2026-12-13..24 (e50 ~ d^0.93,
+// trusted 15-163 um; data/kernels/README.md, "Earlier default"; today's has d^0.94, 14-160 um).
 BreakageProbability rising_weibull(const std::string& rule) {
   BreakageProbability w;
   w.form = "weibull";

@@ -163,6 +163,15 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     }
     maybe_checkpoint();
   }
+  // Sampled revolution k ends at step ceil(k T/dt), the same rounding as the sample's own
+  // ceil(n T/dt): n sampled revolutions end with the sample (steps of ceil(T/dt) each would
+  // overrun it, and the last revolution would never be recorded).
+  const auto revolution_end = [&](int64_t k) {
+    return static_cast<int64_t>(std::ceil(static_cast<double>(k) * model.revolution_period / dt));
+  };
+  int64_t next_revolution = 1;  // restarted: the first not yet ended
+  while (revolution_end(next_revolution) <= loop.step) ++next_revolution;
+  int64_t next_end = revolution_end(next_revolution);
   while (loop.step < sample_steps) {
     step();
     const int64_t s = loop.step - 1;
@@ -170,21 +179,15 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     loop.work += p;
     loop.revolution_work += p;
     loop.dissipated += model.last_step_dissipation();
-    if ((s + 1) % steps_per_rev == 0) {
-      result.revolution_power.push_back(loop.revolution_work /
-                                        (static_cast<double>(steps_per_rev) * dt));
+    if (s + 1 == next_end) {
+      const int64_t steps = next_end - revolution_end(next_revolution - 1);
+      result.revolution_power.push_back(loop.revolution_work / (static_cast<double>(steps) * dt));
       loop.revolution_work = 0;
+      next_end = revolution_end(++next_revolution);
     }
     if (snapshots && (s + 1) % snapshot_every == 0) snapshots->write(sim);
     if ((s + 1) % 1000 == 0) progress.advance(1000);
     if (loop.step < sample_steps) maybe_checkpoint();
-  }
-  // n sampled revolutions are ceil(n T/dt) steps, up to n fewer than n of ceil(T/dt): the last
-  // revolution, short by that rounding only, is still recorded (over its own steps).
-  const int64_t partial = sample_steps % steps_per_rev;
-  const int64_t begun = sample_steps / steps_per_rev + (partial > 0 ? 1 : 0);
-  if (partial > 0 && steps_per_rev - partial < begun) {
-    result.revolution_power.push_back(loop.revolution_work / (static_cast<double>(partial) * dt));
   }
   const double work = loop.work, dissipated = loop.dissipated;
   if (snapshots) {

@@ -64,9 +64,8 @@ TEST(MillRun, WallPowerEqualsDissipationAtSteadyState) {
   MillRunResult r = run_p6(400, 0.02, 6);
   ASSERT_TRUE(r.steady);
   EXPECT_NEAR(r.dissipation_mean / r.power_mean, 1.0, 0.02);
-  // Each of the 6 sampled revolutions has its power, and they average to the sample's (the last
-  // is a few steps short of a revolution: T/dt is not a whole number here, so 6 revolutions of
-  // ceil(T/dt) steps overrun the ceil(6 T/dt) sampled; relative 1e-4 covers those steps).
+  // Each of the 6 sampled revolutions has its power, and they average to the sample's (T/dt is
+  // not a whole number here, so the revolutions differ by a step: relative 1e-4 covers that).
   const double period = r.sample_time / 6;
   const auto warmup = static_cast<std::size_t>(std::lround(r.warmup_time / period));
   ASSERT_EQ(r.revolution_power.size(), warmup + 6);
