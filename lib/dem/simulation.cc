@@ -11,6 +11,7 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "dem/advance.h"
 #include "dem/batch_kernel.h"
 #include "dem/checkpoint.h"
 #include "dem/force_kernels.h"
@@ -166,41 +167,21 @@ void Simulation::run(int64_t steps) {
 }
 
 double Simulation::kick_drift(int kicks, bool drift) {
-  const double dt = options_.dt;
-  const double half_dt = 0.5 * dt;
   Particles& p = particles_;
-  const bool energy = options_.track_energy && drift;
-  const bool orient = options_.integrate_orientation && drift;
+  internal::AdvanceStep step;
+  step.dt = options_.dt;
+  step.kick_dt = 0.5 * options_.dt;
+  step.kicks = kicks;
+  step.drift = drift;
+  step.orient = options_.integrate_orientation && drift;
+  step.energy = options_.track_energy && drift;
+  step.gravity = options_.gravity;
+  step.built = built_position_.data();
+  const bool energy = step.energy;
   // Particles [b, e): returns the largest squared displacement since the build; adds the work of
   // gravity to g_work (with the energy account).
   auto advance = [&](std::size_t b, std::size_t e, double& g_work) {
-    // Local copies: a store into the particles' arrays cannot change them (the captured
-    // references could be, for all the compiler knows where this is not inlined).
-    const double step_dt = dt, kick_dt = half_dt;
-    const int n_kicks = kicks;
-    const Vec3 gravity = options_.gravity;
-    double m2 = 0, work = g_work;
-    for (std::size_t i = b; i < e; ++i) {
-      const double dtfm = kick_dt * p.inv_mass[i];
-      const double dtirot = kick_dt * p.inv_inertia[i];
-      for (int q = 0; q < n_kicks; ++q) {
-        p.velocity[i] += dtfm * p.force[i];
-        p.angular_velocity[i] += dtirot * p.torque[i];
-      }
-      if (!drift) continue;
-      const Vec3 step = step_dt * p.velocity[i];
-      p.position[i] += step;
-      if (energy) work += p.mass[i] * dot(gravity, step);
-      if (orient) {
-        // q ← normalize((1, dt ω/2)) q: a rotation by 2 atan(dt|ω|/2) = dt|ω| (1 + O(dt²ω²))
-        // about ω, second-order like the rest of the step, without trigonometric calls.
-        const Vec3 h = kick_dt * p.angular_velocity[i];
-        p.orientation[i] = normalized(Quat{1.0, h.x, h.y, h.z} * p.orientation[i]);
-      }
-      m2 = std::max(m2, norm2(p.position[i] - built_position_[i]));
-    }
-    g_work = work;
-    return m2;
+    return internal::advance_range(p, step, b, e, g_work);
   };
   const int threads = options_.threads;
   const std::size_t n = p.size();
