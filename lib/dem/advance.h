@@ -64,16 +64,22 @@ inline double advance_range_as(Particles& p, const AdvanceStep s, std::size_t b,
     const double x0 = x[k] + s0, x1 = x[k + 1] + s1, x2 = x[k + 2] + s2;
     x[k] = x0, x[k + 1] = x1, x[k + 2] = x2;
     if (energy) g_work += mass[i] * (gx * s0 + gy * s1 + gz * s2);
-    if (orient) {
-      // q ← normalize((1, dt ω/2)) q: a rotation by 2 atan(dt|ω|/2) = dt|ω| (1 + O(dt²ω²))
-      // about ω, second-order like the rest of the step, without trigonometric calls.
-      p.orientation[i] =
-          normalized(Quat{1.0, kick_dt * w0, kick_dt * w1, kick_dt * w2} * p.orientation[i]);
-    }
     const double d0 = x0 - built[k], d1 = x1 - built[k + 1], d2 = x2 - built[k + 2];
     m2 = std::max(m2, d0 * d0 + d1 * d1 + d2 * d2);
   }
   work = g_work;
+  // The orientations in a loop of their own: the square root may be a call, across which the
+  // loop above would keep its running maximum in memory (a store and a load per particle).
+  if (drift && orient) {
+    for (std::size_t i = b; i < e; ++i) {
+      // q ← normalize((1, dt ω/2)) q: a rotation by 2 atan(dt|ω|/2) = dt|ω| (1 + O(dt²ω²))
+      // about ω, second-order like the rest of the step, without trigonometric calls.
+      const std::size_t k = 3 * i;
+      p.orientation[i] =
+          normalized(Quat{1.0, kick_dt * w[k], kick_dt * w[k + 1], kick_dt * w[k + 2]} *
+                     p.orientation[i]);
+    }
+  }
   return m2;
 }
 
