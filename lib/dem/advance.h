@@ -1,5 +1,6 @@
 // The integrator's sweep over the particles (velocity Verlet; internal to lib/dem): the half
-// kicks, the drift and the orientation, for Simulation::kick_drift.
+// kicks, the drift and the orientation, for Simulation::kick_drift and for the parallel force
+// pass, which advances each thread's particles once their forces are final.
 #pragma once
 
 #include <algorithm>
@@ -25,15 +26,21 @@ struct AdvanceStep {
   const Vec3* built = nullptr;  // positions at the last list build
 };
 
-// Particles [b, e): the kicks, then (with a drift) the drift and the orientation. Returns the
-// largest squared displacement since the last build (0 without a drift); adds the work of
-// gravity to `work`. The operations are those of the Vec3 forms (v += (dt/2m) f, x += dt v, |x - x_built|²) written out per component on restricted
-// pointers: through std::vector every iteration reloaded the arrays' addresses, and through Vec3
-// temporaries GCC 12 assembled the new position on the stack from two 8-byte stores and reloaded
-// it as one 16-byte word, a store-forwarding stall that took more than half of the loop's time.
-template <int kKicks>
-inline double advance_range_as(Particles& p, const AdvanceStep s, std::size_t b, std::size_t e,
-                               double& work) {
+// Which particles a sweep advances: all of [b, e); those of [b, e) whose skip[i] is not set; or
+// list[b], ..., list[e - 1].
+enum class Select { kAll, kUnskipped, kListed };
+
+// The kicks, then (with a drift) the drift and the orientation. Returns the largest squared
+// displacement since the last build (0 without a drift); adds the work of gravity to `work`.
+// The operations are those of the Vec3 forms (v += (dt/2m) f, x += dt v, |x - x_built|²)
+// written out per component on restricted pointers: through std::vector every iteration
+// reloaded the arrays' addresses, and through Vec3 temporaries GCC 12 assembled the new position
+// on the stack from two 8-byte stores and reloaded it as one 16-byte word, a store-forwarding
+// stall that took more than half of the loop's time.
+template <int kKicks, Select kSelect>
+inline double advance_as(Particles& p, const AdvanceStep s, std::size_t b, std::size_t e,
+                         const uint8_t* __restrict skip, const uint32_t* __restrict list,
+                         double& work) {
   double* __restrict x = &p.position.data()->x;
   double* __restrict v = &p.velocity.data()->x;
   double* __restrict w = &p.angular_velocity.data()->x;
@@ -47,7 +54,9 @@ inline double advance_range_as(Particles& p, const AdvanceStep s, std::size_t b,
   const bool drift = s.drift, orient = s.orient, energy = s.energy;
   const double gx = s.gravity.x, gy = s.gravity.y, gz = s.gravity.z;
   double m2 = 0, g_work = work;
-  for (std::size_t i = b; i < e; ++i) {
+  for (std::size_t at = b; at < e; ++at) {
+    if (kSelect == Select::kUnskipped && skip[at]) continue;
+    const std::size_t i = kSelect == Select::kListed ? list[at] : at;
     const std::size_t k = 3 * i;
     const double dtfm = kick_dt * inv_mass[i];
     const double dtirot = kick_dt * inv_inertia[i];
@@ -71,10 +80,12 @@ inline double advance_range_as(Particles& p, const AdvanceStep s, std::size_t b,
   // The orientations in a loop of their own: the square root may be a call, across which the
   // loop above would keep its running maximum in memory (a store and a load per particle).
   if (drift && orient) {
-    for (std::size_t i = b; i < e; ++i) {
+    for (std::size_t at = b; at < e; ++at) {
+      if (kSelect == Select::kUnskipped && skip[at]) continue;
+      const std::size_t i = kSelect == Select::kListed ? list[at] : at;
+      const std::size_t k = 3 * i;
       // q ← normalize((1, dt ω/2)) q: a rotation by 2 atan(dt|ω|/2) = dt|ω| (1 + O(dt²ω²))
       // about ω, second-order like the rest of the step, without trigonometric calls.
-      const std::size_t k = 3 * i;
       p.orientation[i] =
           normalized(Quat{1.0, kick_dt * w[k], kick_dt * w[k + 1], kick_dt * w[k + 2]} *
                      p.orientation[i]);
@@ -83,11 +94,18 @@ inline double advance_range_as(Particles& p, const AdvanceStep s, std::size_t b,
   return m2;
 }
 
+template <Select kSelect>
+inline double advance(Particles& p, const AdvanceStep& s, std::size_t b, std::size_t e,
+                      const uint8_t* skip, const uint32_t* list, double& work) {
+  if (s.kicks == 2) return advance_as<2, kSelect>(p, s, b, e, skip, list, work);
+  CLINKER_CHECK(s.kicks == 1);
+  return advance_as<1, kSelect>(p, s, b, e, skip, list, work);
+}
+
+// Particles [b, e).
 inline double advance_range(Particles& p, const AdvanceStep& s, std::size_t b, std::size_t e,
                             double& work) {
-  if (s.kicks == 2) return advance_range_as<2>(p, s, b, e, work);
-  CLINKER_CHECK(s.kicks == 1);
-  return advance_range_as<1>(p, s, b, e, work);
+  return advance<Select::kAll>(p, s, b, e, nullptr, nullptr, work);
 }
 
 }  // namespace clinker::dem::internal

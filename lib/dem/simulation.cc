@@ -152,13 +152,19 @@ void Simulation::run(int64_t steps) {
   if (steps <= 0) return;
   if (!set_up_) setup();
   const double half_skin = 0.5 * options_.skin;
+  double moved2 = 0;
+  bool advanced = false;  // the last force pass has done this step's kicks and drift
   for (int64_t k = 0; k < steps; ++k) {
     // The closing half kick of step k-1 and the opening one of step k run in one pass; the
     // arithmetic is the same as two passes.
-    const double moved2 = kick_drift(k == 0 ? 1 : 2, true);
+    if (!advanced) moved2 = kick_drift(k == 0 ? 1 : 2, true);
     time_ += options_.dt;
     if (moved2 > half_skin * half_skin) rebuild();
-    compute_forces(true);
+    // The parallel pass may do the next step's kicks and drift too; not at the last step, so
+    // that a run ends with the velocities of its last time.
+    advanced = compute_forces(true, k + 1 < steps);
+    if (advanced) moved2 = advanced_moved2_;
+    stats_.advances_in_pass += advanced;
     ++step_;
     ++stats_.steps;
   }
@@ -166,17 +172,22 @@ void Simulation::run(int64_t steps) {
   if (options_.track_energy) energy_.kinetic = particles_.kinetic_energy();
 }
 
+internal::AdvanceStep Simulation::advance_step(int kicks, bool drift) const {
+  internal::AdvanceStep s;
+  s.dt = options_.dt;
+  s.kick_dt = 0.5 * options_.dt;
+  s.kicks = kicks;
+  s.drift = drift;
+  s.orient = options_.integrate_orientation && drift;
+  s.energy = options_.track_energy && drift;
+  s.gravity = options_.gravity;
+  s.built = built_position_.data();
+  return s;
+}
+
 double Simulation::kick_drift(int kicks, bool drift) {
   Particles& p = particles_;
-  internal::AdvanceStep step;
-  step.dt = options_.dt;
-  step.kick_dt = 0.5 * options_.dt;
-  step.kicks = kicks;
-  step.drift = drift;
-  step.orient = options_.integrate_orientation && drift;
-  step.energy = options_.track_energy && drift;
-  step.gravity = options_.gravity;
-  step.built = built_position_.data();
+  const internal::AdvanceStep step = advance_step(kicks, drift);
   const bool energy = step.energy;
   // Particles [b, e): returns the largest squared displacement since the build; adds the work of
   // gravity to g_work (with the energy account).
@@ -382,12 +393,30 @@ void Simulation::balance_ranges(int threads) {
   for (std::size_t q = 0; q < blocks; ++q) {
     for (int t = 0; t < threads; ++t) range_work_[t] += weight[q] * overlap(q, t);
   }
+  // Thread 0's share of its particles advanced in pass 1 (see force_pass): moved by half the
+  // particles that would make its pass 2 per step as long as the longest other one, at the
+  // measured cost of a particle's advance, so that it neither waits at the barrier after pass 1
+  // nor makes the others wait after pass 2.
+  if (measured && late_advanced_ > 0 && pass2_time_.size() == std::size_t(threads)) {
+    double others = 0;
+    for (int t = 1; t < threads; ++t) others = std::max(others, pass2_time_[t]);
+    const double per_particle = late_advance_time_ / double(late_advanced_);
+    const double move = 0.5 * (pass2_time_[0] - others) / double(busy_steps_) / per_particle;
+    const double range0 = double(range_begin_[1] - range_begin_[0]);
+    if (range0 > 0) {
+      // At most a tenth of the range at a time: one disturbed interval moves the split little.
+      early_share_ = std::clamp(early_share_ + std::clamp(move / range0, -0.1, 0.1), 0.0, 1.0);
+    }
+  }
+  pass2_time_.assign(std::size_t(threads), 0.0);
+  late_advance_time_ = 0;
+  late_advanced_ = 0;
   thread_busy_.assign(std::size_t(threads), 0.0);
   busy_steps_ = 0;
 }
 
 template <class Table, bool kOne, bool kEnergy, bool kLedger>
-void Simulation::force_pass(const Table& table, bool update_history,
+bool Simulation::force_pass(const Table& table, bool update_history, bool advance,
                             std::vector<std::vector<CollisionRecord>>& records) {
   Particles& p = particles_;
   const std::size_t n = p.size();
@@ -458,6 +487,7 @@ void Simulation::force_pass(const Table& table, bool update_history,
     std::fill(p.force.begin() + begin, p.force.begin() + end, Vec3{});
     std::fill(p.torque.begin() + begin, p.torque.begin() + end, Vec3{});
   };
+  bool fused = false;  // the next step's kicks and drift done here (parallel form)
   if (threads == 1) {
     zero(0, n);
     internal::ContactOut serial{nullptr, &contact_starts_[0]};
@@ -482,12 +512,31 @@ void Simulation::force_pass(const Table& table, bool update_history,
     }
     // Pair ranges that do not end at block ends: a block's walls may add to particles whose pair
     // terms another thread summed (or gathers), so the walls wait for every thread's pass 2.
-    bool walls_apart = false;
+    bool blocks_apart = false;
     for (int t = 0; t <= threads; ++t) {
-      walls_apart |= range_begin_[t] != std::min(n, block_range_[t] * kBlock);
+      blocks_apart |= range_begin_[t] != std::min(n, block_range_[t] * kBlock);
     }
-    walls_apart &= n_walls > 0;
+    const bool walls_apart = blocks_apart && n_walls > 0;
     list_.mark_gathered(range_begin_);
+    // The next step's kicks and drift, where each thread's forces are final (kick_drift's
+    // operations, so the same results). Without walls, a thread t > 0 advances its particles
+    // that no earlier thread reads (those not gathered) right after its pair pass, and its
+    // gathered ones after pass 2; thread 0, which has none to gather, advances a share of its
+    // own after its pair pass and the rest in pass 2, where it would otherwise wait for the
+    // others' gathers (balance_ranges sets the share). With walls, every thread after the walls
+    // (whose blocks are then its range); with the energy account, by whole blocks after pass 2,
+    // each block's work of gravity one chain in particle order as in kick_drift. Not when the
+    // ranges end inside blocks and there are walls (a block's walls add to another thread's
+    // particles: that would need one more barrier, and kick_drift's region costs no more) or the
+    // energy account (a block's chain would span two threads).
+    const bool fuse = advance && !(blocks_apart && (n_walls > 0 || options_.track_energy));
+    const bool early = fuse && n_walls == 0 && !options_.track_energy;
+    const internal::AdvanceStep step = advance_step(2, true);
+    fused = fuse;
+    if (fuse) {
+      moved_.assign(std::max(blocks, std::size_t(threads)), 0.0);
+      work_.assign(blocks, 0.0);
+    }
     // Outputs of pass 1, 2 per gathered slot (see ContactOut).
     pair_out_.resize(2 * list_.gathered_slots().size());
     // Each thread files the contacts it started and ended (NeighborList::file_ended and
@@ -496,6 +545,7 @@ void Simulation::force_pass(const Table& table, bool update_history,
     list_.begin_commit(std::size_t(threads));
     commit_at_.resize(std::size_t(threads));
     if (thread_busy_.size() != std::size_t(threads)) thread_busy_.assign(std::size_t(threads), 0.0);
+    if (pass2_time_.size() != std::size_t(threads)) pass2_time_.assign(std::size_t(threads), 0.0);
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
@@ -517,6 +567,17 @@ void Simulation::force_pass(const Table& table, bool update_history,
         internal::pair_pass<Table, kOne, kEnergy, kLedger, false>(ctx, table, begin, end, out,
                                                                   kLedger ? &records[t] : nullptr);
       }
+      double unused = 0;
+      // Thread 0 advances [begin, early_end) now and the rest in pass 2.
+      const std::size_t early_end =
+          begin + std::size_t(std::llround(early_share_ * double(end - begin)));
+      if (early && t > 0) {
+        moved_[t] = internal::advance<internal::Select::kUnskipped>(p, step, begin, end,
+                                                                    list_.gathered(), nullptr,
+                                                                    unused);
+      } else if (early) {
+        moved_[t] = internal::advance_range(p, step, begin, early_end, unused);
+      }
       commit_at_[t] = list_.file_ended(contact_starts_[t], std::size_t(t));
       double busy = omp_get_wtime() - started;
 #pragma omp barrier
@@ -530,14 +591,40 @@ void Simulation::force_pass(const Table& table, bool update_history,
 #pragma omp barrier
       }
       walls_over(block_begin, block_end);
-      if (!walls_apart) busy += omp_get_wtime() - resumed;
+      if (early && t > 0) {
+        const std::size_t* g = list_.gathered_begin().data();
+        moved_[t] = std::max(moved_[t], internal::advance<internal::Select::kListed>(
+                                            p, step, g[t], g[t + 1], nullptr,
+                                            list_.gathered_particles().data(), unused));
+      } else if (early) {
+        const double late = omp_get_wtime();
+        moved_[t] = std::max(moved_[t], internal::advance_range(p, step, early_end, end, unused));
+        late_advance_time_ += omp_get_wtime() - late;
+        late_advanced_ += end - early_end;
+      } else if (fuse && !step.energy) {
+        moved_[t] = internal::advance_range(p, step, begin, end, unused);
+      } else if (fuse) {
+        for (std::size_t blk = block_begin; blk < block_end; ++blk) {
+          moved_[blk] = internal::advance_range(p, step, blk * kBlock,
+                                                std::min(n, (blk + 1) * kBlock), work_[blk]);
+        }
+      }
+      const double pass2 = omp_get_wtime() - resumed;
+      if (!walls_apart) busy += pass2;
       thread_busy_[t] += busy;
+      pass2_time_[t] += pass2;
 #pragma omp barrier
       list_.file_started(contact_starts_[t], std::size_t(t), commit_at_[t],
                          options_.ledger.enabled);
     }
     list_.contacts_committed();
     ++busy_steps_;
+    if (fuse) {
+      advanced_moved2_ = *std::max_element(moved_.begin(), moved_.end());
+      if (step.energy) {
+        for (double w : work_) energy_.gravity_work += w;
+      }
+    }
   }
   for (std::size_t w = 0; w < n_walls; ++w) {
     WallLoad total;
@@ -549,9 +636,10 @@ void Simulation::force_pass(const Table& table, bool update_history,
     }
     wall_loads_[w] = total;
   }
+  return fused;
 }
 
-void Simulation::compute_forces(bool update_history) {
+bool Simulation::compute_forces(bool update_history, bool advance) {
   Particles& p = particles_;
   const std::size_t n = p.size();
   const bool energy = options_.track_energy || options_.ledger.enabled;
@@ -562,22 +650,26 @@ void Simulation::compute_forces(bool update_history) {
   if (energy) particle_energy_.resize(3 * n);
   std::vector<std::vector<CollisionRecord>>& records = thread_records_;
 
+  // The contributors add forces after the pass: then the kicks wait for kick_drift.
+  advance &= contributors_.empty();
+  bool advanced = false;
   std::visit(
       [&](const auto& table) {
         using Table = std::decay_t<decltype(table)>;
         const bool one = table.n_materials == 1;
+        const bool u = update_history, a = advance;
         if (one && !energy)
-          force_pass<Table, true, false, false>(table, update_history, records);
+          advanced = force_pass<Table, true, false, false>(table, u, a, records);
         else if (one && !ledger)
-          force_pass<Table, true, true, false>(table, update_history, records);
+          advanced = force_pass<Table, true, true, false>(table, u, a, records);
         else if (one)
-          force_pass<Table, true, true, true>(table, update_history, records);
+          advanced = force_pass<Table, true, true, true>(table, u, a, records);
         else if (!energy)
-          force_pass<Table, false, false, false>(table, update_history, records);
+          advanced = force_pass<Table, false, false, false>(table, u, a, records);
         else if (!ledger)
-          force_pass<Table, false, true, false>(table, update_history, records);
+          advanced = force_pass<Table, false, true, false>(table, u, a, records);
         else
-          force_pass<Table, false, true, true>(table, update_history, records);
+          advanced = force_pass<Table, false, true, true>(table, u, a, records);
       },
       model_);
 
@@ -665,6 +757,7 @@ void Simulation::compute_forces(bool update_history) {
     };
     for (auto& r : records) release(r);
   }
+  return advanced;
 }
 
 double Simulation::smallest_period() const {
@@ -741,7 +834,7 @@ MemoryUse Simulation::memory_use() const {
   for (const auto& s : contact_starts_) m.per_contact += s.bytes();
   m.other = list_other + cap(contact_starts_) + cap(commit_at_) + cap(wall_block_loads_) +
             cap(moved_) + cap(work_) + cap(energy_blocks_) + cap(pair_batches_) +
-            cap(block_factor_) + cap(thread_busy_) + cap(range_work_);
+            cap(block_factor_) + cap(thread_busy_) + cap(range_work_) + cap(pass2_time_);
   for (const auto& b : pair_batches_) m.other += b.bytes();
   for (const auto& r : thread_records_) m.other += cap(r);
   return m;

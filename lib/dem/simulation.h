@@ -37,6 +37,7 @@ class Simulation;
 class CheckpointState;
 namespace internal {
 struct PairBatch;
+struct AdvanceStep;
 }
 
 class ForceContributor {
@@ -111,6 +112,7 @@ struct RunStatistics {
   int64_t steps = 0;
   int64_t list_builds = 0;
   int64_t resorts = 0;
+  int64_t advances_in_pass = 0;  // steps whose kicks and drift the parallel force pass did
 };
 
 class Simulation {
@@ -168,12 +170,16 @@ class Simulation {
  private:
   void setup();
   void rebuild();
-  void compute_forces(bool update_history);
+  // With `advance`, the parallel pass may also do the next step's kicks and drift (kick_drift(2,
+  // true)): returns whether it did, with the largest squared displacement since the build in
+  // advanced_moved2_.
+  bool compute_forces(bool update_history, bool advance = false);
   // Half kick, then (if `drift`) the preceding half kick of the next step, the drift and the
   // orientation update; returns the largest squared displacement since the last build.
   double kick_drift(int kicks, bool drift);
+  internal::AdvanceStep advance_step(int kicks, bool drift) const;
   template <class Table, bool kOne, bool kEnergy, bool kLedger>
-  void force_pass(const Table& table, bool update_history,
+  bool force_pass(const Table& table, bool update_history, bool advance,
                   std::vector<std::vector<CollisionRecord>>& records);
   void resort();
   void check_stability();
@@ -205,6 +211,12 @@ class Simulation {
   // and its range's estimated work since the last split, over busy_steps_ steps.
   std::vector<double> block_factor_, thread_busy_, range_work_;
   int64_t busy_steps_ = 0;
+  // The parallel pass's advance (force_pass): each thread's pass-2 seconds, thread 0's share of
+  // its particles advanced in pass 1, and the seconds and particles of its later advance, since
+  // the last split.
+  std::vector<double> pass2_time_;
+  double early_share_ = 0, late_advance_time_ = 0;
+  std::size_t late_advanced_ = 0;
   void balance_ranges(int threads);
   std::vector<ContactStarts> contact_starts_;      // per thread (neighbor_list.h)
   std::vector<std::size_t> commit_at_;             // per thread (NeighborList::grow_contacts)
@@ -225,6 +237,7 @@ class Simulation {
   bool set_up_ = false;
   bool need_resort_ = false;
   double last_step_dissipation_ = 0;
+  double advanced_moved2_ = 0;
   double last_wall_power_ = 0;
 };
 

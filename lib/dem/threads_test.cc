@@ -28,10 +28,13 @@ struct BoxSetup {
   int resort_interval = 2;
   ResortOrder resort_order = ResortOrder::kMorton;
   std::vector<CollisionRecord>* records = nullptr;
+  int lattice = 10;           // spheres per side in x and y (6 in z)
+  double first_layer = 1.3e-3;  // m, the lowest centres' height
+  bool energy = false;
 };
 
-// 600 spheres of random radii flying about in a box with a floor, a moving lid (plane) and
-// friction: many neighbour-list builds, re-sorts and wall contacts.
+// 600 spheres (lattice 10) of random radii flying about in a box with a floor, a moving lid
+// (plane) and friction: many neighbour-list builds, re-sorts and wall contacts.
 std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   SimulationOptions o;
   o.dt = 2e-7;
@@ -41,6 +44,7 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   o.resort_interval = s.resort_interval;
   o.resort_order = s.resort_order;
   o.integrate_orientation = true;
+  o.track_energy = s.energy;
   if (s.records) {
     o.ledger.enabled = true;
     o.ledger.max_duration = 2e-5;
@@ -50,7 +54,8 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   }
   Domain d;
   d.lo = {0, 0, 0};
-  d.hi = {0.024, 0.024, 0.03};
+  const double side = s.lattice * 2.4e-3;
+  d.hi = {side, side, 0.03};
   d.periodic = {s.periodic, s.periodic, false};
   auto sim = std::make_unique<Simulation>(d, single_material<HertzMindlin>(hertz(0.5, 0.6)), o);
   Wall floor;
@@ -58,16 +63,17 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   sim->add_wall(floor);
   Wall lid;
   lid.geometry = PlaneWall{{0, 0, 0.02}, {0, 0, -1}, 0};
-  lid.motion.stages.push_back(MotionStage{{0.012, 0.012, 0}, {0, 0, 1}, 30.0, 0, {0, 0, -0.5}});
+  lid.motion.stages.push_back(
+      MotionStage{{0.5 * side, 0.5 * side, 0}, {0, 0, 1}, 30.0, 0, {0, 0, -0.5}});
   sim->add_wall(lid);
   int k = 0;
-  for (int ix = 0; ix < 10; ++ix)
-    for (int iy = 0; iy < 10; ++iy)
+  for (int ix = 0; ix < s.lattice; ++ix)
+    for (int iy = 0; iy < s.lattice; ++iy)
       for (int iz = 0; iz < 6; ++iz, ++k) {
         ParticleInit p;
         p.radius = kRadius * (0.8 + 0.3 * counter_uniform(11, 0, k, 9));
         p.density = kDensity;
-        p.position = {(ix + 0.5) * 2.4e-3, (iy + 0.5) * 2.4e-3, 1.3e-3 + iz * 2.4e-3};
+        p.position = {(ix + 0.5) * 2.4e-3, (iy + 0.5) * 2.4e-3, s.first_layer + iz * 2.4e-3};
         for (int a = 0; a < 3; ++a) {
           (&p.velocity.x)[a] = 1.0 * (2 * counter_uniform(11, 0, k, a) - 1);
         }
@@ -227,6 +233,86 @@ TEST(Reproducibility, BatchedLammpsLoopEqualsTheGenericLoopBitwise) {
         }
       }
     }
+  }
+}
+
+TEST(Reproducibility, KicksAndDriftInTheParallelPassAreBitwiseTheSeparateSweeps) {
+  // With more than one thread the force pass does the next step's kicks and drift where each
+  // thread's forces are final (simulation.cc, force_pass). The chute has no walls: a thread t > 0
+  // advances its particles that no earlier thread reads right after its pair pass and its
+  // gathered ones after pass 2, thread 0 a measured share of its own in each; with the energy
+  // account all after pass 2, by blocks (below, with walls). 1 thread (the separate sweep)
+  // against 2 and 3, with rebuilds and re-sorts, the batched and the generic pair loop, plain,
+  // with the ledger, and with the ledger and the energy account: states, energy accounts and
+  // records bitwise equal. Were a particle advanced while another thread still read it, or
+  // before its force was final, they would differ.
+  for (const int mode : {0, 1, 2}) {
+    const bool ledger = mode > 0, energy = mode == 2;
+    for (const bool batched : {true, false}) {
+      std::vector<std::vector<double>> states;
+      std::vector<EnergyAccount> energies;
+      std::vector<std::vector<CollisionRecord>> records;
+      records.reserve(3);  // the consumers hold pointers to its elements
+      for (int threads : {1, 2, 3}) {
+        GranularChuteSpec spec;
+        spec.particles = 2000;
+        spec.threads = threads;
+        spec.resort_interval = 2;
+        spec.batched_kernels = batched;
+        spec.track_energy = energy;
+        spec.ledger = ledger;
+        records.emplace_back();
+        spec.ledger_consumer = [r = &records.back()](std::span<const CollisionRecord> in) {
+          r->insert(r->end(), in.begin(), in.end());
+        };
+        auto sim = make_granular_chute(spec);
+        sim->run(1200);
+        states.push_back(state_by_id(*sim));
+        energies.push_back(sim->energy());
+        EXPECT_GT(sim->statistics().list_builds, 5);
+        EXPECT_GT(sim->statistics().resorts, 2);
+        // All but the run's last step; not with 1 thread, nor with the energy account here,
+        // where the ranges end inside blocks (2784 spheres are 6 blocks of 512).
+        const bool in_pass = threads > 1 && !energy;
+        EXPECT_EQ(sim->statistics().advances_in_pass, in_pass ? 1199 : 0);
+      }
+      for (std::size_t k = 1; k < states.size(); ++k) {
+        EXPECT_TRUE(bitwise_equal(states[0], states[k]))
+            << "threads " << k + 1 << ", mode " << mode << ", batched " << batched;
+        EXPECT_EQ(std::memcmp(&energies[0], &energies[k], sizeof(EnergyAccount)), 0) << k;
+        ASSERT_EQ(records[0].size(), records[k].size()) << k;
+        for (std::size_t m = 0; m < records[0].size(); ++m) {
+          ASSERT_EQ(std::memcmp(&records[0][m], &records[k][m], sizeof(CollisionRecord)), 0)
+              << "threads " << k + 1 << ", record " << m;
+        }
+      }
+      if (ledger) EXPECT_GT(records[0].size(), 100u);
+    }
+  }
+  // With walls the pass advances after them, where each thread's walls are those of its own
+  // blocks: the agitated box with 54 x 54 x 6 = 17 496 spheres (35 blocks of 512, enough for
+  // ranges at block ends), its lowest layer on the floor from the start and not re-sorted, so
+  // that the floor touches the spheres of both threads (the ranges split x), without and with
+  // the energy account (the generic pair loop: hertz_mindlin).
+  for (const bool energy : {false, true}) {
+    std::vector<std::vector<double>> states;
+    std::vector<EnergyAccount> energies;
+    for (int threads : {1, 2}) {
+      BoxSetup s;
+      s.threads = threads;
+      s.lattice = 54;
+      s.first_layer = 1.05e-3;
+      s.resort_interval = 0;
+      s.energy = energy;
+      auto sim = agitated_box(s);
+      sim->run(300);
+      states.push_back(state_by_id(*sim));
+      energies.push_back(sim->energy());
+      EXPECT_EQ(sim->statistics().advances_in_pass, threads == 1 ? 0 : 299);
+      EXPECT_LT(sim->wall_load(0).force.z, 0.0);  // spheres press on the floor
+    }
+    EXPECT_TRUE(bitwise_equal(states[0], states[1])) << "energy " << energy;
+    EXPECT_EQ(std::memcmp(&energies[0], &energies[1], sizeof(EnergyAccount)), 0);
   }
 }
 
