@@ -211,7 +211,9 @@ void NeighborList::file_started(ContactStarts& st, std::size_t thread, std::size
 void NeighborList::contacts_committed() {
   n_holes_ = 0;
   for (const auto& h : holes_) n_holes_ += h.size();
-  if (n_holes_ > 0 && n_holes_ * 32 > n_touching() + 1024) compact_contacts();
+  // 1/8: a compaction is serial (thread 0, the others waiting), and at 1/32 the two-thread chute
+  // paid one every ~50 steps, 8 us a step (docs/dem.md).
+  if (n_holes_ > 0 && n_holes_ * 8 > n_touching() + 1024) compact_contacts();
 }
 
 void NeighborList::compact_contacts() {

@@ -14,7 +14,7 @@
 // and joins the arrays after the evaluation (commit_contacts, or each thread's file_started, in
 // slot order whatever the thread count); one that ends leaves a hole, which the next contact its
 // thread starts takes (so that a packing whose contacts come and go does not grow holes), and the
-// arrays are compacted (in slot order) when the holes still pass 1/32 of the contacts and at every
+// arrays are compacted (in slot order) when the holes still pass 1/8 of the contacts and at every
 // rebuild. Where a contact's entry lies changes no result. A rebuild carries every touching pair's
 // history over to its new slot (a merge on (i, j), both lists being sorted); after a permutation of
 // the particles, via the pair's new indices (ξ changes sign when i and j swap roles).
@@ -148,7 +148,7 @@ class NeighborList {
   void forget_contact(std::size_t s);
   // After a force evaluation: the ended contacts of every thread leave their holes, the started
   // ones (in thread order, each in slot order) take holes or join the arrays' ends, and the
-  // arrays are compacted when the holes pass 1/32 of the contacts. Clears `starts`.
+  // arrays are compacted when the holes pass 1/8 of the contacts. Clears `starts`.
   void commit_contacts(std::vector<ContactStarts>& starts, bool ledger);
   // commit_contacts in parallel, thread t filing starts[t] (its own holes, and its own slots'
   // contact indices): begin_commit(threads) before; then file_ended by every thread; then
