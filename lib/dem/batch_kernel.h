@@ -52,6 +52,14 @@ struct PairBatch {
   bool large_chunks = false;
   // Whether the cull takes its AVX-512 form (wide_cull_available; set with `uniform`).
   bool wide_cull = false;
+  // The serial scatter's sums per particle of a chunk (force, torque, energy terms), zero
+  // between chunks: each entry is reset where it is applied. Filled anew for every chunk, they
+  // cost 13 % of the scatter's samples with the energy terms (five `rep stos` a chunk).
+  struct OwnSums {
+    Vec3 f[kChunk] = {}, t[kChunk] = {};
+    double e[3][kChunk] = {};
+  };
+  OwnSums own;
   static bool large_chunks_fit(std::size_t particles, int threads) {
     return double(kFields * kLarge * sizeof(double)) * threads <= 0.02 * 400.0 * double(particles);
   }
@@ -289,7 +297,8 @@ __attribute__((noinline)) void scatter_pairs(
     Vec3 gravity, const uint32_t* __restrict slot, const uint32_t* __restrict owner,
     const uint32_t* __restrict partner, const uint32_t* __restrict contact_of, double* const* f,
     std::size_t n, std::size_t b, std::size_t e_end, double* __restrict energy,
-    double uniform_radius, LifeSums* __restrict sums = nullptr, double time = 0) {
+    double uniform_radius, PairBatch::OwnSums& own, LifeSums* __restrict sums = nullptr,
+    double time = 0) {
   const double* __restrict sx = batch_field<kCap>(f, kSox);
   const double* __restrict sy = batch_field<kCap>(f, kSoy);
   const double* __restrict sz = batch_field<kCap>(f, kSoz);
@@ -369,23 +378,23 @@ __attribute__((noinline)) void scatter_pairs(
     // particle) was mispredicted about once a particle. Applying i's sums after the later
     // particles' pairs changes no operation's operands: those pairs add to partners j > i' > i.
     // (In the parallel form the same was slower: docs/dem.md, "Measured", twelfth session.)
-    const std::size_t chunk = e_end - b;
-    CLINKER_CHECK(chunk <= PairBatch::kChunk);
-    Vec3 fi_of[PairBatch::kChunk], ti_of[PairBatch::kChunk];
-    double e_of[3][PairBatch::kChunk];
-    std::fill(fi_of, fi_of + chunk, Vec3{});
-    std::fill(ti_of, ti_of + chunk, Vec3{});
-    if constexpr (kEnergy) {
-      for (auto& terms : e_of) std::fill(terms, terms + chunk, 0.0);
-    }
+    CLINKER_CHECK(e_end - b <= PairBatch::kChunk);
+    Vec3* __restrict fi_of = own.f;
+    Vec3* __restrict ti_of = own.t;
+    double* __restrict en_of = own.e[0];
+    double* __restrict es_of = own.e[1];
+    double* __restrict eel_of = own.e[2];
     for (std::size_t e = 0; e < n; ++e) {
       const std::size_t k = owner[e] - b;
       const double ri = kUniform ? uniform_radius : radius[owner[e]];
-      pair_terms(e, ri, fi_of[k], ti_of[k], e_of[0][k], e_of[1][k], e_of[2][k]);
+      pair_terms(e, ri, fi_of[k], ti_of[k], en_of[k], es_of[k], eel_of[k]);
     }
     for (std::size_t i = b; i < e_end; ++i) {
       const std::size_t k = i - b;
-      own_terms(i, fi_of[k], ti_of[k], e_of[0][k], e_of[1][k], e_of[2][k]);
+      own_terms(i, fi_of[k], ti_of[k], en_of[k], es_of[k], eel_of[k]);
+      fi_of[k] = Vec3{};
+      ti_of[k] = Vec3{};
+      if constexpr (kEnergy) en_of[k] = es_of[k] = eel_of[k] = 0.0;
     }
   } else {
     std::size_t e = 0;
@@ -503,7 +512,7 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
             p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
             nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(),
             batch.j.data(), batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri,
-            nl.contact_sums.data(), c.time);
+            batch.own, nl.contact_sums.data(), c.time);
         const LifeSums* sums = nl.contact_sums.data();
         const LifeStart* starts = nl.contact_start.data();
         for (std::size_t r = 0; r < n_reset; ++r) {
@@ -523,7 +532,7 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
     scatter_pairs<kSerial, kEnergy, kUniform, false, kCap>(
         p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
         nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(), batch.j.data(),
-        batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri);
+        batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri, batch.own);
     if constexpr (kLedger) {
       ledger_pairs<kUniform>(p.radius.data(), nl.contact_sums.data(), nl.contact_start.data(), out,
                              batch.slot.data(), batch.i.data(), batch.j.data(),
