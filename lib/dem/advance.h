@@ -86,9 +86,8 @@ inline double advance_as(Particles& p, const AdvanceStep s, std::size_t b, std::
       const std::size_t k = 3 * i;
       // q ← normalize((1, dt ω/2)) q: a rotation by 2 atan(dt|ω|/2) = dt|ω| (1 + O(dt²ω²))
       // about ω, second-order like the rest of the step, without trigonometric calls.
-      p.orientation[i] =
-          normalized(Quat{1.0, kick_dt * w[k], kick_dt * w[k + 1], kick_dt * w[k + 2]} *
-                     p.orientation[i]);
+      p.orientation[i] = normalized(
+          Quat{1.0, kick_dt * w[k], kick_dt * w[k + 1], kick_dt * w[k + 2]} * p.orientation[i]);
     }
   }
   return m2;

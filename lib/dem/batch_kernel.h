@@ -511,8 +511,8 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
         scatter_pairs<kSerial, kEnergy, kUniform, true, kCap>(
             p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
             nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(),
-            batch.j.data(), batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri,
-            batch.own, nl.contact_sums.data(), c.time);
+            batch.j.data(), batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri, batch.own,
+            nl.contact_sums.data(), c.time);
         const LifeSums* sums = nl.contact_sums.data();
         const LifeStart* starts = nl.contact_start.data();
         for (std::size_t r = 0; r < n_reset; ++r) {

@@ -603,6 +603,29 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
       for (int dy = -1; dy <= 1; ++dy) {
         int y = cy + dy, sy = 0;
         if (!wrap_cell(y, ncy, periodic[1], sy)) continue;
+        if (cx >= 1 && cx + 1 < ncx) {
+          // The row's three cells about cx without a wrap in x (most rows): one shift and one
+          // stretch of cell starts for the three, visited in the order of the loop below.
+          const uint8_t code = image_code(0, sy, sz);
+          const Vec3 s = shift_[code];
+          const uint32_t* starts = cell_start + (std::size_t(z) * ncy + y) * ncx + (cx - 1);
+          if (m + (starts[3] - starts[0]) > local.size())
+            local.resize(2 * (m + starts[3] - starts[0]));
+          Entry* out = local.data();
+          for (int q = 0; q < 3; ++q) {
+            const uint32_t first = starts[q];
+            uint32_t k = starts[q + 1];
+            while (k > first) {
+              const uint32_t j = cell_particles[--k];
+              if (j <= i) break;
+              const Vec3 d = xi - (x[j] + s);
+              const double cut = ri + radius[j] + skin;
+              out[m] = {j, code};
+              m += norm2(d) < cut * cut;
+            }
+          }
+          continue;
+        }
         for (int dx = -1; dx <= 1; ++dx) {
           int xc = cx + dx, sx = 0;
           if (!wrap_cell(xc, ncx, periodic[0], sx)) continue;

@@ -572,9 +572,8 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
       const std::size_t early_end =
           begin + std::size_t(std::llround(early_share_ * double(end - begin)));
       if (early && t > 0) {
-        moved_[t] = internal::advance<internal::Select::kUnskipped>(p, step, begin, end,
-                                                                    list_.gathered(), nullptr,
-                                                                    unused);
+        moved_[t] = internal::advance<internal::Select::kUnskipped>(
+            p, step, begin, end, list_.gathered(), nullptr, unused);
       } else if (early) {
         moved_[t] = internal::advance_range(p, step, begin, early_end, unused);
       }

@@ -28,7 +28,7 @@ struct BoxSetup {
   int resort_interval = 2;
   ResortOrder resort_order = ResortOrder::kMorton;
   std::vector<CollisionRecord>* records = nullptr;
-  int lattice = 10;           // spheres per side in x and y (6 in z)
+  int lattice = 10;             // spheres per side in x and y (6 in z)
   double first_layer = 1.3e-3;  // m, the lowest centres' height
   bool energy = false;
 };
