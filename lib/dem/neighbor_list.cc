@@ -652,8 +652,14 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
     // A j is listed once (each neighbouring cell is visited once, or, along a two-cell periodic
     // axis, twice with shifts of which at most one brings j within the cut-off), so the order
     // is total.
-    std::sort(local.begin(), local.begin() + std::ptrdiff_t(m),
-              [](const Entry& u, const Entry& v) { return u.j < v.j; });
+    // Insertion sort: a particle has a few pairs (the chute 5.8), where std::sort's set-up
+    // outweighed the sorting.
+    for (std::size_t q = 1; q < m; ++q) {
+      const Entry v = local[q];
+      std::size_t r = q;
+      for (; r > 0 && local[r - 1].j > v.j; --r) local[r] = local[r - 1];
+      local[r] = v;
+    }
     offset[i + 1] = uint32_t(m);
     for (std::size_t q = 0; q < m; ++q) {
       mine.neighbor.push_back(local[q].j);
