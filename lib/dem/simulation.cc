@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <thread>
 #include <type_traits>
 
 #include "core/check.h"
@@ -393,24 +394,6 @@ void Simulation::balance_ranges(int threads) {
   for (std::size_t q = 0; q < blocks; ++q) {
     for (int t = 0; t < threads; ++t) range_work_[t] += weight[q] * overlap(q, t);
   }
-  // Thread 0's share of its particles advanced in pass 1 (see force_pass): moved by half the
-  // particles that would make its pass 2 per step as long as the longest other one, at the
-  // measured cost of a particle's advance, so that it neither waits at the barrier after pass 1
-  // nor makes the others wait after pass 2.
-  if (measured && late_advanced_ > 0 && pass2_time_.size() == std::size_t(threads)) {
-    double others = 0;
-    for (int t = 1; t < threads; ++t) others = std::max(others, pass2_time_[t]);
-    const double per_particle = late_advance_time_ / double(late_advanced_);
-    const double move = 0.5 * (pass2_time_[0] - others) / double(busy_steps_) / per_particle;
-    const double range0 = double(range_begin_[1] - range_begin_[0]);
-    if (range0 > 0) {
-      // At most a tenth of the range at a time: one disturbed interval moves the split little.
-      early_share_ = std::clamp(early_share_ + std::clamp(move / range0, -0.1, 0.1), 0.0, 1.0);
-    }
-  }
-  pass2_time_.assign(std::size_t(threads), 0.0);
-  late_advance_time_ = 0;
-  late_advanced_ = 0;
   thread_busy_.assign(std::size_t(threads), 0.0);
   busy_steps_ = 0;
 }
@@ -519,11 +502,9 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     const bool walls_apart = blocks_apart && n_walls > 0;
     list_.mark_gathered(range_begin_);
     // The next step's kicks and drift, where each thread's forces are final (kick_drift's
-    // operations, so the same results). Without walls, a thread t > 0 advances its particles
-    // that no earlier thread reads (those not gathered) right after its pair pass, and its
-    // gathered ones after pass 2; thread 0, which has none to gather, advances a share of its
-    // own after its pair pass and the rest in pass 2, where it would otherwise wait for the
-    // others' gathers (balance_ranges sets the share). With walls, every thread after the walls
+    // operations, so the same results). Without walls, a thread advances its particles that no
+    // earlier thread reads (those not gathered: all of thread 0's) right after its pair pass,
+    // and its gathered ones after pass 2. With walls, every thread after the walls
     // (whose blocks are then its range); with the energy account, by whole blocks after pass 2,
     // each block's work of gravity one chain in particle order as in kick_drift. Not when the
     // ranges end inside blocks and there are walls (a block's walls add to another thread's
@@ -545,7 +526,7 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     list_.begin_commit(std::size_t(threads));
     commit_at_.resize(std::size_t(threads));
     if (thread_busy_.size() != std::size_t(threads)) thread_busy_.assign(std::size_t(threads), 0.0);
-    if (pass2_time_.size() != std::size_t(threads)) pass2_time_.assign(std::size_t(threads), 0.0);
+    pass1_done_.store(0, std::memory_order_relaxed);
 #pragma omp parallel num_threads(threads)
     {
       const int t = omp_get_thread_num();
@@ -567,39 +548,48 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
         internal::pair_pass<Table, kOne, kEnergy, kLedger, false>(ctx, table, begin, end, out,
                                                                   kLedger ? &records[t] : nullptr);
       }
+      commit_at_[t] = list_.file_ended(contact_starts_[t], std::size_t(t));
+      // Pass 1 done. The last thread to get here grows the contact arrays (from every thread's
+      // file_ended; the gathers read no contact array but `contact`, which grow_contacts leaves
+      // alone). Then each thread advances its particles that are not gathered, which no other
+      // thread reads, and a thread with particles to gather waits for every pass 1 (whose
+      // outputs it reads); thread 0 has none and goes on, to its walls and the barrier before
+      // file_started. (A barrier here made thread 0 wait for the others' pass 1 and then them
+      // for its pass 2: the 2-thread chute, 10-18 us a step each.)
+      if (pass1_done_.fetch_add(1, std::memory_order_acq_rel) + 1 == threads) {
+        list_.grow_contacts(commit_at_, options_.ledger.enabled);
+      }
       double unused = 0;
-      // Thread 0 advances [begin, early_end) now and the rest in pass 2.
-      const std::size_t early_end =
-          begin + std::size_t(std::llround(early_share_ * double(end - begin)));
-      if (early && t > 0) {
+      if (early) {
         moved_[t] = internal::advance<internal::Select::kUnskipped>(
             p, step, begin, end, list_.gathered(), nullptr, unused);
-      } else if (early) {
-        moved_[t] = internal::advance_range(p, step, begin, early_end, unused);
       }
-      commit_at_[t] = list_.file_ended(contact_starts_[t], std::size_t(t));
       double busy = omp_get_wtime() - started;
-#pragma omp barrier
+      if (t > 0) {
+        for (int spins = 0; pass1_done_.load(std::memory_order_acquire) < threads; ++spins) {
+          // Spin like the OpenMP runtime's barrier, but let another thread run if the one
+          // awaited has no core (more threads than cores).
+          if (spins >= (1 << 16)) {
+            std::this_thread::yield();
+          } else {
+#if defined(__x86_64__) || defined(__i386__)
+            __builtin_ia32_pause();
+#endif
+          }
+        }
+      }
       const double resumed = omp_get_wtime();
-      // The contact arrays grow while the others gather (which reads no contact array but
-      // `contact`, which grow_contacts leaves alone).
-      if (t == 0) list_.grow_contacts(commit_at_, options_.ledger.enabled);
       internal::gather_pass(p, list_, pair_out_.data(), t, options_.gravity);
       if (walls_apart) {
         busy += omp_get_wtime() - resumed;
 #pragma omp barrier
       }
       walls_over(block_begin, block_end);
-      if (early && t > 0) {
+      if (early) {
         const std::size_t* g = list_.gathered_begin().data();
         moved_[t] = std::max(moved_[t], internal::advance<internal::Select::kListed>(
                                             p, step, g[t], g[t + 1], nullptr,
                                             list_.gathered_particles().data(), unused));
-      } else if (early) {
-        const double late = omp_get_wtime();
-        moved_[t] = std::max(moved_[t], internal::advance_range(p, step, early_end, end, unused));
-        late_advance_time_ += omp_get_wtime() - late;
-        late_advanced_ += end - early_end;
       } else if (fuse && !step.energy) {
         moved_[t] = internal::advance_range(p, step, begin, end, unused);
       } else if (fuse) {
@@ -608,10 +598,8 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
                                                 std::min(n, (blk + 1) * kBlock), work_[blk]);
         }
       }
-      const double pass2 = omp_get_wtime() - resumed;
-      if (!walls_apart) busy += pass2;
+      if (!walls_apart) busy += omp_get_wtime() - resumed;
       thread_busy_[t] += busy;
-      pass2_time_[t] += pass2;
 #pragma omp barrier
       list_.file_started(contact_starts_[t], std::size_t(t), commit_at_[t],
                          options_.ledger.enabled);
@@ -833,7 +821,7 @@ MemoryUse Simulation::memory_use() const {
   for (const auto& s : contact_starts_) m.per_contact += s.bytes();
   m.other = list_other + cap(contact_starts_) + cap(commit_at_) + cap(wall_block_loads_) +
             cap(moved_) + cap(work_) + cap(energy_blocks_) + cap(pair_batches_) +
-            cap(block_factor_) + cap(thread_busy_) + cap(range_work_) + cap(pass2_time_);
+            cap(block_factor_) + cap(thread_busy_) + cap(range_work_);
   for (const auto& b : pair_batches_) m.other += b.bytes();
   for (const auto& r : thread_records_) m.other += cap(r);
   return m;

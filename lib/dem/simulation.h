@@ -19,6 +19,7 @@
 //   - the collision ledger's consumer (lib/mill's spectra).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -211,12 +212,8 @@ class Simulation {
   // and its range's estimated work since the last split, over busy_steps_ steps.
   std::vector<double> block_factor_, thread_busy_, range_work_;
   int64_t busy_steps_ = 0;
-  // The parallel pass's advance (force_pass): each thread's pass-2 seconds, thread 0's share of
-  // its particles advanced in pass 1, and the seconds and particles of its later advance, since
-  // the last split.
-  std::vector<double> pass2_time_;
-  double early_share_ = 0, late_advance_time_ = 0;
-  std::size_t late_advanced_ = 0;
+  // The parallel pass: how many threads have finished pass 1 this step (force_pass).
+  std::atomic<int> pass1_done_{0};
   void balance_ranges(int threads);
   std::vector<ContactStarts> contact_starts_;      // per thread (neighbor_list.h)
   std::vector<std::size_t> commit_at_;             // per thread (NeighborList::grow_contacts)
