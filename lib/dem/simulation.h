@@ -39,7 +39,7 @@ class CheckpointState;
 namespace internal {
 struct PairBatch;
 struct AdvanceStep;
-}
+}  // namespace internal
 
 class ForceContributor {
  public:

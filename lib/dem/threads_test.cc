@@ -286,7 +286,9 @@ TEST(Reproducibility, KicksAndDriftInTheParallelPassAreBitwiseTheSeparateSweeps)
               << "threads " << k + 1 << ", record " << m;
         }
       }
-      if (ledger) EXPECT_GT(records[0].size(), 100u);
+      if (ledger) {
+        EXPECT_GT(records[0].size(), 100u);
+      }
     }
   }
   // With walls the pass advances after them, where each thread's walls are those of its own
