@@ -53,10 +53,15 @@ inline double advance_as(Particles& p, const AdvanceStep s, std::size_t b, std::
   const double dt = s.dt, kick_dt = s.kick_dt;
   const bool drift = s.drift, orient = s.orient, energy = s.energy;
   const double gx = s.gravity.x, gy = s.gravity.y, gz = s.gravity.z;
+  // Entry `at` of the sweep: skipped, or the particle it stands for.
+  auto skipped = [&](std::size_t at) { return kSelect == Select::kUnskipped && skip[at]; };
+  auto particle = [&](std::size_t at) {
+    return kSelect == Select::kListed ? std::size_t(list[at]) : at;
+  };
   double m2 = 0, g_work = work;
   for (std::size_t at = b; at < e; ++at) {
-    if (kSelect == Select::kUnskipped && skip[at]) continue;
-    const std::size_t i = kSelect == Select::kListed ? list[at] : at;
+    if (skipped(at)) continue;
+    const std::size_t i = particle(at);
     const std::size_t k = 3 * i;
     const double dtfm = kick_dt * inv_mass[i];
     const double dtirot = kick_dt * inv_inertia[i];
@@ -81,8 +86,8 @@ inline double advance_as(Particles& p, const AdvanceStep s, std::size_t b, std::
   // loop above would keep its running maximum in memory (a store and a load per particle).
   if (drift && orient) {
     for (std::size_t at = b; at < e; ++at) {
-      if (kSelect == Select::kUnskipped && skip[at]) continue;
-      const std::size_t i = kSelect == Select::kListed ? list[at] : at;
+      if (skipped(at)) continue;
+      const std::size_t i = particle(at);
       const std::size_t k = 3 * i;
       // q ← normalize((1, dt ω/2)) q: a rotation by 2 atan(dt|ω|/2) = dt|ω| (1 + O(dt²ω²))
       // about ω, second-order like the rest of the step, without trigonometric calls.

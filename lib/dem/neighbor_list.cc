@@ -597,55 +597,47 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
     const int c = int(cell_of_[i]);
     const int cx = c % ncx, cy = (c / ncx) % ncy, cz = c / (ncx * ncy);
     std::size_t m = 0;
+    // Room in `local` for `count` more candidates.
+    auto reserve = [&](uint32_t count) {
+      if (m + count > local.size()) local.resize(2 * (m + count));
+    };
+    // The cell whose particles are cell_particles[first, k), seen through shift s: its
+    // particles ascend, so it is walked from the top down to the first j <= i. Every candidate
+    // is written, and kept (m advanced) when in range: no branch on the distance.
+    auto walk = [&](uint32_t first, uint32_t k, Vec3 s, uint8_t code) {
+      Entry* out = local.data();
+      while (k > first) {
+        const uint32_t j = cell_particles[--k];
+        if (j <= i) break;
+        const Vec3 d = xi - (x[j] + s);
+        const double cut = ri + radius[j] + skin;
+        out[m] = {j, code};
+        m += norm2(d) < cut * cut;
+      }
+    };
     for (int dz = -1; dz <= 1; ++dz) {
       int z = cz + dz, sz = 0;
       if (!wrap_cell(z, ncz, periodic[2], sz)) continue;
       for (int dy = -1; dy <= 1; ++dy) {
         int y = cy + dy, sy = 0;
         if (!wrap_cell(y, ncy, periodic[1], sy)) continue;
+        const std::size_t row = (std::size_t(z) * ncy + y) * ncx;
         if (cx >= 1 && cx + 1 < ncx) {
           // The row's three cells about cx without a wrap in x (most rows): one shift and one
-          // stretch of cell starts for the three, visited in the order of the loop below.
+          // stretch of cell starts for the three, walked in the order of the loop below.
           const uint8_t code = image_code(0, sy, sz);
-          const Vec3 s = shift_[code];
-          const uint32_t* starts = cell_start + (std::size_t(z) * ncy + y) * ncx + (cx - 1);
-          if (m + (starts[3] - starts[0]) > local.size())
-            local.resize(2 * (m + starts[3] - starts[0]));
-          Entry* out = local.data();
-          for (int q = 0; q < 3; ++q) {
-            const uint32_t first = starts[q];
-            uint32_t k = starts[q + 1];
-            while (k > first) {
-              const uint32_t j = cell_particles[--k];
-              if (j <= i) break;
-              const Vec3 d = xi - (x[j] + s);
-              const double cut = ri + radius[j] + skin;
-              out[m] = {j, code};
-              m += norm2(d) < cut * cut;
-            }
-          }
+          const uint32_t* starts = cell_start + row + (cx - 1);
+          reserve(starts[3] - starts[0]);
+          for (int q = 0; q < 3; ++q) walk(starts[q], starts[q + 1], shift_[code], code);
           continue;
         }
         for (int dx = -1; dx <= 1; ++dx) {
           int xc = cx + dx, sx = 0;
           if (!wrap_cell(xc, ncx, periodic[0], sx)) continue;
           const uint8_t code = image_code(sx, sy, sz);
-          const Vec3 s = shift_[code];
-          const std::size_t cell = (std::size_t(z) * ncy + y) * ncx + xc;
-          const uint32_t first = cell_start[cell];
-          uint32_t k = cell_start[cell + 1];
-          if (m + (k - first) > local.size()) local.resize(2 * (m + (k - first)));
-          Entry* out = local.data();
-          // A cell's particles ascend: walk it from the top down to the first j <= i. Every
-          // candidate is written, and kept (m advanced) when in range: no branch on the distance.
-          while (k > first) {
-            const uint32_t j = cell_particles[--k];
-            if (j <= i) break;
-            const Vec3 d = xi - (x[j] + s);
-            const double cut = ri + radius[j] + skin;
-            out[m] = {j, code};
-            m += norm2(d) < cut * cut;
-          }
+          const std::size_t cell = row + xc;
+          reserve(cell_start[cell + 1] - cell_start[cell]);
+          walk(cell_start[cell], cell_start[cell + 1], shift_[code], code);
         }
       }
     }

@@ -470,7 +470,8 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     std::fill(p.force.begin() + begin, p.force.begin() + end, Vec3{});
     std::fill(p.torque.begin() + begin, p.torque.begin() + end, Vec3{});
   };
-  bool fused = false;  // the next step's kicks and drift done here (parallel form)
+  // Whether this pass also does the next step's kicks and drift (parallel form, set below).
+  bool fuse = false;
   if (threads == 1) {
     zero(0, n);
     internal::ContactOut serial{nullptr, &contact_starts_[0]};
@@ -510,10 +511,9 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     // ranges end inside blocks and there are walls (a block's walls add to another thread's
     // particles: that would need one more barrier, and kick_drift's region costs no more) or the
     // energy account (a block's chain would span two threads).
-    const bool fuse = advance && !(blocks_apart && (n_walls > 0 || options_.track_energy));
+    fuse = advance && !(blocks_apart && (n_walls > 0 || options_.track_energy));
     const bool early = fuse && n_walls == 0 && !options_.track_energy;
     const internal::AdvanceStep step = advance_step(2, true);
-    fused = fuse;
     if (fuse) {
       moved_.assign(std::max(blocks, std::size_t(threads)), 0.0);
       work_.assign(blocks, 0.0);
@@ -623,7 +623,7 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     }
     wall_loads_[w] = total;
   }
-  return fused;
+  return fuse;
 }
 
 bool Simulation::compute_forces(bool update_history, bool advance) {
