@@ -568,7 +568,9 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
       if (t > 0) {
         for (int spins = 0; pass1_done_.load(std::memory_order_acquire) < threads; ++spins) {
           // Spin like the OpenMP runtime's barrier, but let another thread run if the one
-          // awaited has no core (more threads than cores).
+          // awaited has no core (more threads than cores). 2^16 pauses is our choice: far above
+          // the waits measured in the 2-thread chute (under 0.03 ms a step), and short enough
+          // that an oversubscribed run (the test suite beside other tests) yields soon.
           if (spins >= (1 << 16)) {
             std::this_thread::yield();
           } else {
