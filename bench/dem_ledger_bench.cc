@@ -14,7 +14,8 @@
 // prints, for bed and chute, with and without split records (max_duration 40 us), 1 and 2
 // threads, batched and generic loops, with the ledger alone and with the energy account too: the
 // number of records, a digest (FNV-1a) of every record field in stream order, one of the final
-// state (x, v, ω) and one of the energy account and last_step_dissipation. Two builds that print
+// state (x, v, ω) and one of the energy account, last_step_dissipation and live_dissipation
+// (each step). Two builds that print
 // the same lines stream the same records and reach the same state, bit for bit.
 //   dem_ledger_bench profile <bed|chute> <off|on|energy> [particles=10000] [steps=300]
 // runs one case only (for perf record): without the ledger, with it, or with the energy account
@@ -128,6 +129,7 @@ int digest(int particles, int steps) {
             for (int k = 0; k < steps; ++k) {
               sim->step();
               account.add(sim->last_step_dissipation());
+              account.add(sim->live_dissipation());
             }
             const Particles& p = sim->particles();
             for (std::size_t i = 0; i < p.size(); ++i) {

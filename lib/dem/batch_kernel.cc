@@ -16,7 +16,7 @@ namespace {
 // kinematics as the generic loop fills ContactKinematics. (Evaluating only the sticking case
 // here and the sliding contacts in a scalar second pass was slower: in a settling bed many
 // contacts slide, and the second pass's branch is unpredictable.)
-template <bool kUpdate, bool kEnergy, bool kUniform, std::size_t kCap>
+template <bool kUpdate, EnergyTerms kTerms, bool kUniform, std::size_t kCap>
 __attribute__((always_inline)) inline void law_loop(const LammpsHertzHistory::Params& p, double dt,
                                                     double* const* f, std::size_t n,
                                                     const UniformPair& u) {
@@ -138,14 +138,16 @@ __attribute__((always_inline)) inline void law_loop(const LammpsHertzHistory::Pa
     tx_[e] = rinv * (dy * fsz - dz * fsy);
     ty_[e] = rinv * (dz * fsx - dx * fsz);
     tz_[e] = rinv * (dx * fsy - dy * fsx);
-    if constexpr (kEnergy) {
+    if constexpr (kTerms != EnergyTerms::kNone) {
       // LammpsHertzHistory::compute<true>'s terms, operation for operation.
       const double vn_scalar = vnnr * rinv;
       const double e_normal = -(ccel * r - polyhertz * kn * overlap) * vn_scalar * dt;
       const double e_shear = -(fsx * vtrx + fsy * vtry + fsz * vtrz) * dt;
       en_[e] = e_normal;
       es_[e] = e_shear;
-      eel_[e] = 0.4 * kn * polyhertz * overlap * overlap;
+      if constexpr (kTerms == EnergyTerms::kAccount) {
+        eel_[e] = 0.4 * kn * polyhertz * overlap * overlap;
+      }
       ov_[e] = overlap;
     }
   }
@@ -157,37 +159,49 @@ __attribute__((always_inline)) inline void law_loop(const LammpsHertzHistory::Pa
 #define CLINKER_LAW_CLONES
 #endif
 
-// One clone per (update, energy, uniform, fixed stride); the run-time flags pick one.
-#define CLINKER_LAW(name, kUpdate, kEnergy, kUniform, kCap)                                      \
+// One clone per (update, energy terms, uniform, fixed stride); the run-time flags pick one.
+#define CLINKER_LAW(name, kUpdate, kTerms, kUniform, kCap)                                       \
   CLINKER_LAW_CLONES void name(const LammpsHertzHistory::Params& p, double dt, double* const* f, \
                                std::size_t n, const UniformPair& u) {                            \
-    law_loop<kUpdate, kEnergy, kUniform, kCap>(p, dt, f, n, u);                                  \
+    law_loop<kUpdate, EnergyTerms::kTerms, kUniform, kCap>(p, dt, f, n, u);                      \
   }
 constexpr std::size_t kSmall = PairBatch::kSmall, kLarge = PairBatch::kLarge;
-CLINKER_LAW(law_0, false, false, false, 0)
-CLINKER_LAW(law_1, true, false, false, 0)
-CLINKER_LAW(law_2, false, true, false, 0)
-CLINKER_LAW(law_3, true, true, false, 0)
-CLINKER_LAW(law_4, false, false, true, 0)
-CLINKER_LAW(law_5, true, false, true, 0)
-CLINKER_LAW(law_6, false, true, true, 0)
-CLINKER_LAW(law_7, true, true, true, 0)
-CLINKER_LAW(law_8, false, false, false, kSmall)
-CLINKER_LAW(law_9, true, false, false, kSmall)
-CLINKER_LAW(law_10, false, true, false, kSmall)
-CLINKER_LAW(law_11, true, true, false, kSmall)
-CLINKER_LAW(law_12, false, false, true, kSmall)
-CLINKER_LAW(law_13, true, false, true, kSmall)
-CLINKER_LAW(law_14, false, true, true, kSmall)
-CLINKER_LAW(law_15, true, true, true, kSmall)
-CLINKER_LAW(law_16, false, false, false, kLarge)
-CLINKER_LAW(law_17, true, false, false, kLarge)
-CLINKER_LAW(law_18, false, true, false, kLarge)
-CLINKER_LAW(law_19, true, true, false, kLarge)
-CLINKER_LAW(law_20, false, false, true, kLarge)
-CLINKER_LAW(law_21, true, false, true, kLarge)
-CLINKER_LAW(law_22, false, true, true, kLarge)
-CLINKER_LAW(law_23, true, true, true, kLarge)
+CLINKER_LAW(law_0, false, kNone, false, 0)
+CLINKER_LAW(law_1, true, kNone, false, 0)
+CLINKER_LAW(law_2, false, kLedger, false, 0)
+CLINKER_LAW(law_3, true, kLedger, false, 0)
+CLINKER_LAW(law_4, false, kAccount, false, 0)
+CLINKER_LAW(law_5, true, kAccount, false, 0)
+CLINKER_LAW(law_6, false, kNone, true, 0)
+CLINKER_LAW(law_7, true, kNone, true, 0)
+CLINKER_LAW(law_8, false, kLedger, true, 0)
+CLINKER_LAW(law_9, true, kLedger, true, 0)
+CLINKER_LAW(law_10, false, kAccount, true, 0)
+CLINKER_LAW(law_11, true, kAccount, true, 0)
+CLINKER_LAW(law_12, false, kNone, false, kSmall)
+CLINKER_LAW(law_13, true, kNone, false, kSmall)
+CLINKER_LAW(law_14, false, kLedger, false, kSmall)
+CLINKER_LAW(law_15, true, kLedger, false, kSmall)
+CLINKER_LAW(law_16, false, kAccount, false, kSmall)
+CLINKER_LAW(law_17, true, kAccount, false, kSmall)
+CLINKER_LAW(law_18, false, kNone, true, kSmall)
+CLINKER_LAW(law_19, true, kNone, true, kSmall)
+CLINKER_LAW(law_20, false, kLedger, true, kSmall)
+CLINKER_LAW(law_21, true, kLedger, true, kSmall)
+CLINKER_LAW(law_22, false, kAccount, true, kSmall)
+CLINKER_LAW(law_23, true, kAccount, true, kSmall)
+CLINKER_LAW(law_24, false, kNone, false, kLarge)
+CLINKER_LAW(law_25, true, kNone, false, kLarge)
+CLINKER_LAW(law_26, false, kLedger, false, kLarge)
+CLINKER_LAW(law_27, true, kLedger, false, kLarge)
+CLINKER_LAW(law_28, false, kAccount, false, kLarge)
+CLINKER_LAW(law_29, true, kAccount, false, kLarge)
+CLINKER_LAW(law_30, false, kNone, true, kLarge)
+CLINKER_LAW(law_31, true, kNone, true, kLarge)
+CLINKER_LAW(law_32, false, kLedger, true, kLarge)
+CLINKER_LAW(law_33, true, kLedger, true, kLarge)
+CLINKER_LAW(law_34, false, kAccount, true, kLarge)
+CLINKER_LAW(law_35, true, kAccount, true, kLarge)
 #undef CLINKER_LAW
 
 #if CLINKER_WIDE_CULL
@@ -351,16 +365,19 @@ template std::size_t cull_slots_wide<false>(const Vec3*, const double*, const ui
                                             std::size_t&, double);
 
 void lammps_law_batch(const LammpsHertzHistory::Params& p, bool update, double dt, double* const* f,
-                      std::size_t n, bool energy, const UniformPair* uniform, std::size_t stride) {
+                      std::size_t n, EnergyTerms terms, const UniformPair* uniform,
+                      std::size_t stride) {
   using Law = void (*)(const LammpsHertzHistory::Params&, double, double* const*, std::size_t,
                        const UniformPair&);
-  static constexpr Law kLaws[24] = {law_0,  law_1,  law_2,  law_3,  law_4,  law_5,  law_6,  law_7,
+  static constexpr Law kLaws[36] = {law_0,  law_1,  law_2,  law_3,  law_4,  law_5,  law_6,  law_7,
                                     law_8,  law_9,  law_10, law_11, law_12, law_13, law_14, law_15,
-                                    law_16, law_17, law_18, law_19, law_20, law_21, law_22, law_23};
+                                    law_16, law_17, law_18, law_19, law_20, law_21, law_22, law_23,
+                                    law_24, law_25, law_26, law_27, law_28, law_29, law_30, law_31,
+                                    law_32, law_33, law_34, law_35};
   const UniformPair none;
-  kLaws[(update ? 1 : 0) + (energy ? 2 : 0) + (uniform ? 4 : 0) +
-        (stride == PairBatch::kSmall   ? 8
-         : stride == PairBatch::kLarge ? 16
+  kLaws[(update ? 1 : 0) + 2 * int(terms) + (uniform ? 6 : 0) +
+        (stride == PairBatch::kSmall   ? 12
+         : stride == PairBatch::kLarge ? 24
                                        : 0)](p, dt, f, n, uniform ? *uniform : none);
 }
 

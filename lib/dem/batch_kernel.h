@@ -134,11 +134,18 @@ struct UniformPair {
   }
 };
 
+// The per-contact energy terms the law writes: none; the ledger's (normal and shear dissipation,
+// overlap); or the energy account's (those and the elastic energy).
+enum class EnergyTerms : uint8_t { kNone = 0, kLedger = 1, kAccount = 2 };
+constexpr EnergyTerms energy_terms(bool account, bool ledger) {
+  return account ? EnergyTerms::kAccount : ledger ? EnergyTerms::kLedger : EnergyTerms::kNone;
+}
+
 // `stride`: the fields are that far apart (f[k] = f[0] + k stride), PairBatch::kSmall or kLarge;
 // 0: any stride (through f).
 void lammps_law_batch(const LammpsHertzHistory::Params& p, bool update, double dt, double* const* f,
-                      std::size_t n, bool energy = false, const UniformPair* uniform = nullptr,
-                      std::size_t stride = 0);
+                      std::size_t n, EnergyTerms terms = EnergyTerms::kNone,
+                      const UniformPair* uniform = nullptr, std::size_t stride = 0);
 
 // Sweep A1 over the slots of particles [b, e): the distance test, compacted without branches
 // into (slot, owner) of the touching pairs; returns their number. Slots that stopped touching
@@ -507,7 +514,8 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
             p.mass.data(), nl.neighbor.data(), nl.image.data(), nl.contact.data(),
             nl.contact_shear.data(), shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
             batch.contact.data(), batch.f, n);
-        lammps_law_batch(params, c.update, c.dt, batch.f, n, true, kUniform ? &u : nullptr, kCap);
+        lammps_law_batch(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, true),
+                         kUniform ? &u : nullptr, kCap);
         scatter_pairs<kSerial, kEnergy, kUniform, true, kCap>(
             p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
             nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(),
@@ -528,7 +536,8 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
                                  nl.image.data(), nl.contact.data(), nl.contact_shear.data(),
                                  shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
                                  batch.contact.data(), batch.f, n);
-    lammps_law_batch(params, c.update, c.dt, batch.f, n, kEnergy, kUniform ? &u : nullptr, kCap);
+    lammps_law_batch(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, kLedger),
+                     kUniform ? &u : nullptr, kCap);
     scatter_pairs<kSerial, kEnergy, kUniform, false, kCap>(
         p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
         nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(), batch.j.data(),

@@ -197,9 +197,12 @@ __attribute__((always_inline)) inline void with_law(const Table& table, int a, i
 }
 
 // `Table`: a LawTable<Law> (one law for every pair) or a PairLawTable (a law per pair).
+// kEnergy: the energy account's per-particle terms (c.energy); kLedger: the contacts' lives.
+// Either needs the law's per-contact energy terms.
 template <class Table, bool kOneMaterial, bool kEnergy, bool kLedger, bool kSerial>
 void pair_pass(const PassContext& c, const Table& table, std::size_t begin, std::size_t end,
                ContactOut& out, std::vector<CollisionRecord>* records) {
+  constexpr bool kTerms = kEnergy || kLedger;  // the law's per-contact energy terms
   Particles& p = *c.particles;
   NeighborList& nl = *c.list;
   const Vec3* x = p.position.data();
@@ -275,7 +278,7 @@ void pair_pass(const PassContext& c, const Table& table, std::size_t begin, std:
         if constexpr (Law::kRolling) k.w_rel = wi - wj;
         const bool was_touching = cid != NeighborList::kNoContact;
         Vec3 spring = was_touching ? shear[cid] : Vec3{};
-        const ContactForce cf = Law::template compute<kEnergy>(params, k, spring, c.update, c.dt);
+        const ContactForce cf = Law::template compute<kTerms>(params, k, spring, c.update, c.dt);
         uint32_t put_at = cid;
         if (was_touching) {
           shear[cid] = spring;
@@ -373,6 +376,7 @@ template <class Table, bool kOneMaterial, bool kEnergy, bool kLedger, class Geom
 void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geometry,
                std::size_t begin, std::size_t end, WallLoad& load,
                std::vector<CollisionRecord>* records) {
+  constexpr bool kTerms = kEnergy || kLedger;  // the law's per-contact energy terms
   Particles& p = *c.base.particles;
   const Pose& pose = *c.pose;
   // The wall's core (walls.h) in the world frame, once per pass: most of a mill charge is far
@@ -424,7 +428,7 @@ void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geo
       if constexpr (Law::kRolling) k.w_rel = wi - pose.angular_velocity;
       const bool was_touching = c.touch[i];
       const ContactForce cf =
-          Law::template compute<kEnergy>(params, k, c.shear[i], c.base.update, c.base.dt);
+          Law::template compute<kTerms>(params, k, c.shear[i], c.base.update, c.base.dt);
       c.touch[i] = 1;
       p.force[i] += cf.force;
       if constexpr (Law::kRolling) {

@@ -631,7 +631,9 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
 bool Simulation::compute_forces(bool update_history, bool advance) {
   Particles& p = particles_;
   const std::size_t n = p.size();
-  const bool energy = options_.track_energy || options_.ledger.enabled;
+  // The energy account's per-particle terms; the ledger needs only the contacts' own (a window's
+  // dissipation is read from the records and the lives: live_dissipation()).
+  const bool energy = options_.track_energy;
   const bool ledger = options_.ledger.enabled;
   for (std::size_t w = 0; w < walls_.size(); ++w) wall_poses_[w] = walls_[w].motion.pose_at(time_);
   // Every pair pass sets (not adds) the terms of each particle of its range before the walls
@@ -647,14 +649,18 @@ bool Simulation::compute_forces(bool update_history, bool advance) {
         using Table = std::decay_t<decltype(table)>;
         const bool one = table.n_materials == 1;
         const bool u = update_history, a = advance;
-        if (one && !energy)
+        if (one && !energy && !ledger)
           advanced = force_pass<Table, true, false, false>(table, u, a, records);
+        else if (one && !energy)
+          advanced = force_pass<Table, true, false, true>(table, u, a, records);
         else if (one && !ledger)
           advanced = force_pass<Table, true, true, false>(table, u, a, records);
         else if (one)
           advanced = force_pass<Table, true, true, true>(table, u, a, records);
-        else if (!energy)
+        else if (!energy && !ledger)
           advanced = force_pass<Table, false, false, false>(table, u, a, records);
+        else if (!energy)
+          advanced = force_pass<Table, false, false, true>(table, u, a, records);
         else if (!ledger)
           advanced = force_pass<Table, false, true, false>(table, u, a, records);
         else
@@ -747,6 +753,21 @@ bool Simulation::compute_forces(bool update_history, bool advance) {
     for (auto& r : records) release(r);
   }
   return advanced;
+}
+
+double Simulation::live_dissipation() const {
+  if (!options_.ledger.enabled) return std::numeric_limits<double>::quiet_NaN();
+  double live = 0;
+  const LifeSums* sums = list_.contact_sums.data();
+  for (uint32_t c : list_.contact) {
+    if (c != NeighborList::kNoContact) live += sums[c].normal_dissipated + sums[c].shear_dissipated;
+  }
+  for (const WallHistory& h : wall_history_) {
+    for (std::size_t i = 0; i < h.touch.size(); ++i) {
+      if (h.touch[i]) live += h.life[i].normal_dissipated + h.life[i].shear_dissipated;
+    }
+  }
+  return live;
 }
 
 double Simulation::smallest_period() const {

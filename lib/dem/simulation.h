@@ -151,9 +151,15 @@ class Simulation {
   const RunStatistics& statistics() const { return stats_; }
   // Index of the particle with this id (after re-sorting too); -1 if none.
   int64_t index_of(int64_t id) const;
-  // Dissipation summed over all contacts during the last step (J), when the ledger or the energy
-  // account is on; lets a consumer take power balances over any window.
+  // Dissipation summed over all contacts during the last step (J), with the energy account on
+  // (it costs the account's per-particle terms at every step).
   double last_step_dissipation() const { return last_step_dissipation_; }
+  // With the ledger on: what the contacts in force have dissipated so far in their lives (J;
+  // pairs in slot order, then walls by wall and particle: the same for every thread count).
+  // The dissipation of a window is the totals of the records streamed in it plus this at its
+  // end minus this at its start: one sweep over the contacts per reading, instead of the
+  // account's per-particle terms at every step. NaN without the ledger.
+  double live_dissipation() const;
   // Smallest contact period estimate (s) and the stability check's verdict.
   double smallest_period() const;
   // Bytes held (the memory budget): memory_use().total().

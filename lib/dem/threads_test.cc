@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <tuple>
 #include <vector>
 
 #include "dem/granular_bench.h"
@@ -418,6 +419,67 @@ TEST(Ledger, LongContactsAreSplitIntoPiecesOfAtMostMaxDuration) {
     EXPECT_EQ(r.group_b, 7);
     EXPECT_EQ(r.id_b, -1);
     EXPECT_NEAR(r.end_time - r.start_time, 1e-4, 1.01e-6);
+  }
+}
+
+TEST(Ledger, AWindowsDissipationIsItsRecordsPlusTheChangeInTheLivesBitwiseForAnyThreadCount) {
+  // Without the energy account the ledger keeps no per-step sum: a window's dissipation is the
+  // totals of the records streamed in it plus live_dissipation() at its end minus at its start.
+  // A shaken 1000-sphere bed on its floor (pairs and a wall; rebuilds, re-sorts), whole and
+  // split contacts: that figure must equal the account's sum of last_step_dissipation over the
+  // window to round-off (1e-9 relative: the two sum the same terms in other orders), and be
+  // bitwise the same with 1 and 2 threads, the batched and the generic loop, with and without
+  // the account.
+  for (const double max_duration : {std::numeric_limits<double>::infinity(), 2e-4}) {
+    std::vector<double> windows;
+    double account_window = 0;
+    for (auto [threads, batched, energy] :
+         {std::tuple{1, true, true}, std::tuple{1, true, false}, std::tuple{2, true, false},
+          std::tuple{1, false, false}, std::tuple{2, false, false}}) {
+      GranularBedSpec spec;
+      spec.particles = 1000;
+      spec.threads = threads;
+      spec.track_energy = energy;
+      spec.batched_kernels = batched;
+      spec.resort_interval = 2;
+      spec.ledger = true;
+      spec.ledger_max_duration = max_duration;
+      bool in_window = false;
+      double recorded = 0;
+      std::size_t records = 0;
+      spec.ledger_consumer = [&](std::span<const CollisionRecord> in) {
+        if (!in_window) return;
+        for (const CollisionRecord& r : in) recorded += r.normal_dissipated + r.shear_dissipated;
+        records += in.size();
+      };
+      auto sim = make_granular_bed(spec);
+      for (auto& v : sim->particles().velocity) v = 40.0 * v;
+      sim->run(300);
+      const double live_start = sim->live_dissipation();
+      in_window = true;
+      double step_sums = 0;
+      for (int k = 0; k < 900; ++k) {
+        sim->step();
+        step_sums += sim->last_step_dissipation();
+      }
+      const double window = recorded + sim->live_dissipation() - live_start;
+      windows.push_back(window);
+      EXPECT_GT(records, 100u);
+      EXPECT_GT(live_start, 0.0);
+      if (energy) {
+        account_window = step_sums;
+        EXPECT_GT(step_sums, 0.0);
+        EXPECT_NEAR(window, step_sums, 1e-9 * step_sums) << "max_duration " << max_duration;
+      } else {
+        EXPECT_EQ(step_sums, 0.0);  // no per-step sum without the account
+      }
+    }
+    EXPECT_GT(account_window, 0.0);
+    for (std::size_t k = 1; k < windows.size(); ++k) {
+      EXPECT_EQ(std::memcmp(&windows[0], &windows[k], sizeof(double)), 0)
+          << "run " << k << ", max_duration " << max_duration << ": " << windows[0] << " vs "
+          << windows[k];
+    }
   }
 }
 

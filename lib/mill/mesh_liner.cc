@@ -105,6 +105,16 @@ std::size_t MeshLiner::contacts() const {
   return n;
 }
 
+double MeshLiner::live_dissipation() const {
+  double live = 0;
+  for (const auto& per_particle : contacts_) {
+    for (const Contact& c : per_particle) {
+      live += c.life.normal_dissipated + c.life.shear_dissipated;
+    }
+  }
+  return live;
+}
+
 void MeshLiner::find(Vec3 xb, double r, std::vector<Candidate>& out) const {
   out.clear();
   const Vec3 q_unshifted = xb;

@@ -64,7 +64,10 @@ class MeshLiner : public dem::ForceContributor {
 
   const dem::WallLoad& load() const { return load_; }
   double last_step_dissipation() const { return dissipation_; }  // J, during the last step
-  std::size_t contacts() const;                                  // contacts in force now
+  // With the ledger: what the contacts in force have dissipated so far in their lives (J; by
+  // particle index, each particle's contacts in order), as Simulation::live_dissipation.
+  double live_dissipation() const;
+  std::size_t contacts() const;  // contacts in force now
   const TriangleMesh& mesh() const { return mesh_; }
   const MeshLinerOptions& options() const { return options_; }
   double cell_size() const { return cell_; }

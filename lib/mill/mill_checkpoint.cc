@@ -89,8 +89,10 @@ std::shared_ptr<dem::CheckpointState> make_run_checkpoint_state(
     }
     spectrum.resume(s);
   };
-  // Version 2: the largest overlap per pair kind after the overall one.
-  return std::make_shared<dem::FunctionCheckpointState>(kRunCheckpointName, 2, save, restore);
+  // Version 2: the largest overlap per pair kind after the overall one. Version 3: `dissipated`
+  // is the sampled records' totals minus the lives at the sample's start (version 2 summed each
+  // step's dissipation), so a version-2 state is refused.
+  return std::make_shared<dem::FunctionCheckpointState>(kRunCheckpointName, 3, save, restore);
 }
 
 }  // namespace clinker::mill

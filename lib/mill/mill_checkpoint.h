@@ -23,8 +23,10 @@ struct RunLoopState {
   int64_t revolution = 0;  // warm-up revolutions done
   int64_t step = 0;        // steps done in this warm-up revolution, or in the sampling
   double work = 0;         // J the walls did in this warm-up revolution, or while sampling
-  double revolution_work = 0, dissipated = 0;  // J, while sampling
-  std::vector<double> snapshot_times;          // frames written before the checkpoint
+  // J, while sampling; `dissipated`: the sampled records' totals minus the contacts' lives at the
+  // sample's start (MillModel::live_dissipation), to which the lives at its end are added.
+  double revolution_work = 0, dissipated = 0;
+  std::vector<double> snapshot_times;  // frames written before the checkpoint
 };
 
 // The pairs whose last ledger piece said `continued` (a contact longer than the ledger's maximum

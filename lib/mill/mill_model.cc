@@ -358,9 +358,8 @@ double MillModel::wall_power() const {
   return p;
 }
 
-double MillModel::last_step_dissipation() const {
-  return simulation->last_step_dissipation() +
-         (mesh_liner ? mesh_liner->last_step_dissipation() : 0.0);
+double MillModel::live_dissipation() const {
+  return simulation->live_dissipation() + (mesh_liner ? mesh_liner->live_dissipation() : 0.0);
 }
 
 namespace {

@@ -40,9 +40,12 @@ struct MillModel {
   // liner = "stl": the mesh wall (a contributor of the simulation); its loads and dissipation
   // count with the walls'.
   std::shared_ptr<MeshLiner> mesh_liner;
-  // Wall power (W) and the dissipation of the last step (J), walls and mesh liner together.
+  // Wall power (W), walls and mesh liner together.
   double wall_power() const;
-  double last_step_dissipation() const;
+  // What the contacts in force have dissipated so far in their lives (J), the engine's
+  // (Simulation::live_dissipation) and the mesh liner's: a window's dissipation is the totals
+  // of the records streamed in it plus this at its end minus this at its start.
+  double live_dissipation() const;
 };
 
 MillModel build_mill(const MillConfig& config);

@@ -44,6 +44,7 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
   ContinuingPairs continuing;
   auto consumer = [&](std::span<const dem::CollisionRecord> records) {
     for (const auto& r : records) {
+      if (loop.sampling) loop.dissipated += r.normal_dissipated + r.shear_dissipated;
       const int64_t ia = sim.index_of(r.id_a);
       const bool wall = r.id_b < 0;
       const int64_t ib = wall ? -1 : sim.index_of(r.id_b);
@@ -157,6 +158,9 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     loop.sampling = true;
     loop.step = 0;
     loop.work = 0;
+    // The sample's dissipation: its records' totals, plus the lives of the contacts in force at
+    // its end, minus those at its start (the part of their lives before the sample).
+    loop.dissipated = -model.live_dissipation();
     if (!snapshot_options.directory.empty()) {
       snapshots.emplace(snapshot_options.directory);
       snapshots->write(sim);
@@ -178,7 +182,6 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     const double p = wall_power() * dt;
     loop.work += p;
     loop.revolution_work += p;
-    loop.dissipated += model.last_step_dissipation();
     if (s + 1 == next_end) {
       const int64_t steps = next_end - revolution_end(next_revolution - 1);
       result.revolution_power.push_back(loop.revolution_work / (static_cast<double>(steps) * dt));
@@ -189,7 +192,7 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     if ((s + 1) % 1000 == 0) progress.advance(1000);
     if (loop.step < sample_steps) maybe_checkpoint();
   }
-  const double work = loop.work, dissipated = loop.dissipated;
+  const double work = loop.work, dissipated = loop.dissipated + model.live_dissipation();
   if (snapshots) {
     snapshots->finish();
     result.snapshot_frames = snapshots->frames();
