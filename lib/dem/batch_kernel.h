@@ -20,10 +20,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <limits>
 #include <type_traits>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "core/check.h"
 #include "dem/contact_laws.h"
@@ -291,6 +296,21 @@ inline ContactKinematics batch_kinematics(const double* const* f, std::size_t e,
   return k;
 }
 
+// h's dissipations += (normal, shear): one two-lane addition where SSE2 is there (the same two
+// roundings as two scalar additions; the sums lie side by side in LifeSums), which took a load,
+// an addition and a store per contact off the ledger's scatter.
+__attribute__((always_inline)) inline void add_dissipation(LifeSums& h, double normal,
+                                                           double shear) {
+  static_assert(offsetof(LifeSums, shear_dissipated) == offsetof(LifeSums, normal_dissipated) + 8);
+#if defined(__SSE2__)
+  double* d = &h.normal_dissipated;
+  _mm_storeu_pd(d, _mm_add_pd(_mm_loadu_pd(d), _mm_set_pd(shear, normal)));
+#else
+  h.normal_dissipated += normal;
+  h.shear_dissipated += shear;
+#endif
+}
+
 // Sweep C over particles [b, e): forces and torques in the generic loop's order (serial form),
 // or the parallel form's outputs; a contact that starts files its spring in `out`. With kEnergy,
 // the per-particle energy terms (summed over each particle's pairs in slot order, as the generic
@@ -331,8 +351,7 @@ __attribute__((noinline)) void scatter_pairs(
       if constexpr (kSums) {
         LifeSums& h = sums[cid];
         h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-        h.normal_dissipated += en[e];
-        h.shear_dissipated += es[e];
+        add_dissipation(h, en[e], es[e]);
       }
     } else {
       cid = out.start(s, xi);
@@ -342,8 +361,7 @@ __attribute__((noinline)) void scatter_pairs(
         LifeStart& st = out.starts->life_start.emplace_back();
         start_life(h, st, batch_kinematics(f, e, ri, kUniform ? uniform_radius : radius[j]), time);
         h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-        h.normal_dissipated += en[e];
-        h.shear_dissipated += es[e];
+        add_dissipation(h, en[e], es[e]);
       }
     }
     const Vec3 force{fx[e], fy[e], fz[e]};
@@ -462,8 +480,7 @@ __attribute__((noinline)) void ledger_pairs(
       }
       LifeSums& h = was_touching ? sums[cid] : out.starts->life_sums.back();
       h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-      h.normal_dissipated += en[e];
-      h.shear_dissipated += es[e];
+      add_dissipation(h, en[e], es[e]);
       if (may_split) {
         LifeStart& st = was_touching ? starts[cid] : out.starts->life_start.back();
         if (time - st.start_time >= max_duration) {
