@@ -346,6 +346,14 @@ __attribute__((noinline)) void scatter_pairs(
     const uint32_t s = slot[e], j = partner[e];
     uint32_t cid = contact_of[e];
     const Vec3 xi{sx[e], sy[e], sz[e]};
+    if constexpr (kSums) {
+      // The lives stream from memory (their first touch in the step is here): their line 12
+      // pairs ahead is fetched now (bed 10.0 -> 9.4 % of the step with the ledger, 4 pairs).
+      if (e + 12 < n) {
+        const uint32_t ahead = contact_of[e + 12];
+        if (ahead != NeighborList::kNoContact) __builtin_prefetch(&sums[ahead], 1, 3);
+      }
+    }
     if (cid != NeighborList::kNoContact) {
       shear[cid] = xi;
       if constexpr (kSums) {
