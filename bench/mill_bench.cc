@@ -4,10 +4,10 @@
 //   bench_mill data/mills/p6_clinker.toml --set clinker.diameter_min=1.6mm ...
 //
 // The run goes through the production loop (mill::run_mill: ledger, spectrum binning, wall power
-// and dissipation every step) twice on one model: first an untimed settling window (the charge
-// starts on a lattice / at random and falls), then the timed window. The figures (20
-// revolutions of a drum, 0.5 s of planetary mill time) are extrapolated from the timed window's
-// rate: projected = target steps × particles / rate. The last line is
+// every step, the dissipation from the ledger) twice on one model: first an untimed settling window
+// (the charge starts on a lattice / at random and falls), then the timed window. The issue's
+// figures (20 revolutions of a drum, 0.5 s of planetary mill time) are extrapolated from the timed
+// window's rate: projected = target steps × particles / rate. The last line is
 // `particle_steps_per_s=<value>` (wall clock); `particle_steps_per_cpu_s` is per CPU second of all
 // threads, and the `_cpu_s` projections divide CPU time by the threads (a lower bound on the wall
 // time with a free core per thread).
@@ -201,6 +201,8 @@ int run(int argc, char** argv) {
   // loaded the settled state (--save-state / --load-state).
   figures.erase(figures.begin(), figures.begin() + 2);
   std::cout << fmt::format("window_digest={:016x}\n", state_digest(sim, figures));
+  // The charge's state alone: equal for builds that book the dissipation in another order.
+  std::cout << fmt::format("trajectory_digest={:016x}\n", state_digest(sim, {}));
   std::cout << fmt::format("particle_steps_per_s={:.6g}\n", rate);
   return 0;
 }
