@@ -311,6 +311,23 @@ __attribute__((always_inline)) inline void add_dissipation(LifeSums& h, double n
 #endif
 }
 
+// A contact that starts in sweep C: its spring filed in `out`, and with kSums its life (start_life,
+// then this step's terms, as advance_life does). Returns its index in the thread's starts.
+template <bool kSums>
+__attribute__((noinline)) uint32_t start_contact(ContactOut& out, uint32_t s, Vec3 xi,
+                                                 double* const* f, std::size_t e, double ri,
+                                                 double rj, double time) {
+  const uint32_t cid = out.start(s, xi);
+  if constexpr (kSums) {
+    LifeSums& h = out.starts->life_sums.emplace_back();
+    LifeStart& st = out.starts->life_start.emplace_back();
+    start_life(h, st, batch_kinematics(f, e, ri, rj), time);
+    h.max_overlap = std::max(h.max_overlap, float(f[kOv][e]));
+    add_dissipation(h, f[kEn][e], f[kEs][e]);
+  }
+  return cid;
+}
+
 // Sweep C over particles [b, e): forces and torques in the generic loop's order (serial form),
 // or the parallel form's outputs; a contact that starts files its spring in `out`. With kEnergy,
 // the per-particle energy terms (summed over each particle's pairs in slot order, as the generic
@@ -362,15 +379,10 @@ __attribute__((noinline)) void scatter_pairs(
         add_dissipation(h, en[e], es[e]);
       }
     } else {
-      cid = out.start(s, xi);
+      // Rare (a contact starts): out of line, so that the common path keeps its pointers in
+      // registers.
+      cid = start_contact<kSums>(out, s, xi, f, e, ri, kUniform ? uniform_radius : radius[j], time);
       contact[s] = cid;
-      if constexpr (kSums) {
-        LifeSums& h = out.starts->life_sums.emplace_back();
-        LifeStart& st = out.starts->life_start.emplace_back();
-        start_life(h, st, batch_kinematics(f, e, ri, kUniform ? uniform_radius : radius[j]), time);
-        h.max_overlap = std::max(h.max_overlap, float(ov[e]));
-        add_dissipation(h, en[e], es[e]);
-      }
     }
     const Vec3 force{fx[e], fy[e], fz[e]};
     const Vec3 tor{tx[e], ty[e], tz[e]};
