@@ -1,7 +1,8 @@
 # clinker::dem: the DEM engine (particles, neighbour lists, contact laws, walls, integrator,
 # collision ledger, checkpoints) and `clinker bench granular`.
 add_library(clinker_dem
-  contact_laws.cc neighbor_list.cc particles.cc simulation.cc walls.cc checkpoint.cc
+  contact_laws.cc neighbor_list.cc pair_search_wide.cc particles.cc simulation.cc walls.cc
+  checkpoint.cc
   batch_kernel.cc granular_bench.cc bench_command.cc)
 add_library(clinker::dem ALIAS clinker_dem)
 target_include_directories(clinker_dem PUBLIC ${PROJECT_SOURCE_DIR}/lib)

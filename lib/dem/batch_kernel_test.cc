@@ -1,13 +1,17 @@
-// The batched loop's AVX-512 cull (batch_kernel.h, cull_slots_wide) against the scalar cull: the
-// same touching slots, owners and ended contacts, in the same order, on random lists.
+// The AVX-512 kernels against their scalar forms: the batched loop's cull (batch_kernel.h,
+// cull_slots_wide; the same touching slots, owners and ended contacts, in the same order, on
+// random lists) and the neighbour search (pair_search_wide.h; the same lists).
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cstdint>
 #include <cstdlib>
 #include <vector>
 
 #include "dem/batch_kernel.h"
+#include "dem/neighbor_list.h"
 #include "dem/rng.h"
+#include "dem/wide.h"
 
 namespace clinker::dem::internal {
 namespace {
@@ -101,3 +105,58 @@ TEST(BatchKernel, WideCullEqualsTheScalarCull) {
 
 }  // namespace
 }  // namespace clinker::dem::internal
+
+namespace clinker::dem {
+namespace {
+
+// The neighbour search's AVX-512 form (pair_search_wide.h) against the scalar walk, through
+// NeighborList::build: the same offsets, neighbours and images, on random spheres — uniform and
+// polydisperse, in a closed box, periodic in x and y, and with a two-cell periodic axis (where a
+// cell is visited twice through opposite shifts), with 1 and 2 threads.
+TEST(PairSearch, WideSearchFindsTheScalarSearchsPairs) {
+  if (!internal::wide_available(1000)) GTEST_SKIP() << "no AVX-512 on this CPU: it is unused";
+  const char* env = std::getenv("CLINKER_TEST_SEED");
+  const uint64_t seed = env ? std::strtoull(env, nullptr, 10) : 5;
+  std::printf("seed %llu (CLINKER_TEST_SEED)\n", static_cast<unsigned long long>(seed));
+  uint64_t counter = 0;
+  auto u = [&](uint64_t stream) { return counter_uniform(seed, 1, stream, counter++); };
+  struct Box {
+    Vec3 hi;
+    std::array<bool, 3> periodic;
+  };
+  const Box boxes[] = {{{12e-3, 12e-3, 12e-3}, {false, false, false}},
+                       {{12e-3, 12e-3, 12e-3}, {true, true, false}},
+                       {{12e-3, 12e-3, 5.5e-3}, {true, false, true}}};  // z: two cells
+  std::size_t pairs_seen = 0, images_seen = 0;
+  for (const bool uniform : {true, false}) {
+    for (const Box& box : boxes) {
+      Particles p;
+      for (int k = 0; k < 3000; ++k) {
+        ParticleInit init;
+        init.position = {box.hi.x * u(1), box.hi.y * u(1), box.hi.z * u(1)};
+        init.radius = uniform ? 0.4e-3 : 0.4e-3 * (0.5 + u(2));
+        init.density = 3150;
+        p.add(init);
+      }
+      Domain domain;
+      domain.hi = box.hi;
+      domain.periodic = box.periodic;
+      for (int threads : {1, 2}) {
+        NeighborList wide, scalar;
+        scalar.wide_search = false;
+        wide.build(p, domain, 0.2e-3, threads, {}, false);
+        scalar.build(p, domain, 0.2e-3, threads, {}, false);
+        ASSERT_EQ(wide.offset, scalar.offset) << "uniform " << uniform << ", threads " << threads;
+        ASSERT_EQ(wide.neighbor, scalar.neighbor);
+        ASSERT_EQ(wide.image, scalar.image);
+        pairs_seen += scalar.n_slots();
+        for (uint8_t code : scalar.image) images_seen += code != NeighborList::kNoShift;
+      }
+    }
+  }
+  EXPECT_GT(pairs_seen, 100000u);
+  EXPECT_GT(images_seen, 1000u);
+}
+
+}  // namespace
+}  // namespace clinker::dem

@@ -11,14 +11,11 @@
 
 #include "core/check.h"
 #include "core/error.h"
+#include "dem/pair_search_wide.h"
+#include "dem/wide.h"
 
 namespace clinker::dem {
 namespace {
-
-struct Entry {
-  uint32_t j;
-  uint8_t image;
-};
 
 int cell_coordinate(double x, double lo, double length, int n) {
   const int c = static_cast<int>(std::floor((x - lo) / length * n));
@@ -590,30 +587,21 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
   const uint32_t* __restrict cell_start = cell_start_.data();
   const uint32_t* __restrict cell_particles = cell_particles_.data();
   const std::array<bool, 3> periodic = domain.periodic;
-  std::vector<Entry> local(64);
+  // One particle's pairs, j and image code side by side (the wide search writes them so).
+  std::vector<uint32_t> local_j(64);
+  std::vector<uint8_t> local_image(64);
+  const bool wide = wide_search && internal::wide_available(n);
+  std::array<internal::CellStretch, 27> stretches;
   for (std::size_t i = b; i < e; ++i) {
-    const Vec3 xi = x[i];
-    const double ri = radius[i];
     const int c = int(cell_of_[i]);
     const int cx = c % ncx, cy = (c / ncx) % ncy, cz = c / (ncx * ncy);
-    std::size_t m = 0;
-    // Room in `local` for `count` more candidates.
-    auto reserve = [&](uint32_t count) {
-      if (m + count > local.size()) local.resize(2 * (m + count));
-    };
-    // The cell whose particles are cell_particles[first, k), seen through shift s: its
-    // particles ascend, so it is walked from the top down to the first j <= i. Every candidate
-    // is written, and kept (m advanced) when in range: no branch on the distance.
-    auto walk = [&](uint32_t first, uint32_t k, Vec3 s, uint8_t code) {
-      Entry* out = local.data();
-      while (k > first) {
-        const uint32_t j = cell_particles[--k];
-        if (j <= i) break;
-        const Vec3 d = xi - (x[j] + s);
-        const double cut = ri + radius[j] + skin;
-        out[m] = {j, code};
-        m += norm2(d) < cut * cut;
-      }
+    // The cells about i as stretches of cell_particles, each with its shift: for the wide search
+    // a row's three cells as one stretch where x does not wrap (most rows); else cell by cell.
+    std::size_t n_stretches = 0;
+    uint32_t candidates = 0;
+    auto add = [&](uint32_t first, uint32_t last, uint8_t code) {
+      stretches[n_stretches++] = {first, last, code};
+      candidates += last - first;
     };
     for (int dz = -1; dz <= 1; ++dz) {
       int z = cz + dz, sz = 0;
@@ -623,22 +611,54 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
         if (!wrap_cell(y, ncy, periodic[1], sy)) continue;
         const std::size_t row = (std::size_t(z) * ncy + y) * ncx;
         if (cx >= 1 && cx + 1 < ncx) {
-          // The row's three cells about cx without a wrap in x (most rows): one shift and one
-          // stretch of cell starts for the three, walked in the order of the loop below.
-          const uint8_t code = image_code(0, sy, sz);
           const uint32_t* starts = cell_start + row + (cx - 1);
-          reserve(starts[3] - starts[0]);
-          for (int q = 0; q < 3; ++q) walk(starts[q], starts[q + 1], shift_[code], code);
+          const uint8_t code = image_code(0, sy, sz);
+          if (wide) {
+            add(starts[0], starts[3], code);
+          } else {
+            for (int q = 0; q < 3; ++q) add(starts[q], starts[q + 1], code);
+          }
           continue;
         }
         for (int dx = -1; dx <= 1; ++dx) {
           int xc = cx + dx, sx = 0;
           if (!wrap_cell(xc, ncx, periodic[0], sx)) continue;
-          const uint8_t code = image_code(sx, sy, sz);
           const std::size_t cell = row + xc;
-          reserve(cell_start[cell + 1] - cell_start[cell]);
-          walk(cell_start[cell], cell_start[cell + 1], shift_[code], code);
+          add(cell_start[cell], cell_start[cell + 1], image_code(sx, sy, sz));
         }
+      }
+    }
+    // Room for every candidate, and 8 more for the wide search's whole-vector stores.
+    if (candidates + 8 > local_j.size()) {
+      local_j.resize(2 * (candidates + 8));
+      local_image.resize(2 * (candidates + 8));
+    }
+    uint32_t* out_j = local_j.data();
+    uint8_t* out_image = local_image.data();
+    std::size_t m = 0;
+    if (wide) {
+      m = internal::near_pairs_wide(x, radius, cell_particles, shift_.data(), stretches.data(),
+                                    n_stretches, uint32_t(i), skin, out_j, out_image);
+    } else {
+      const Vec3 xi = x[i];
+      const double ri = radius[i];
+      // A stretch's cells each ascend, so each is walked from its top down to the first j <= i.
+      // Every candidate is written, and kept (m advanced) when in range: no branch on the
+      // distance.
+      auto walk = [&](uint32_t first, uint32_t k, Vec3 s, uint8_t code) {
+        while (k > first) {
+          const uint32_t j = cell_particles[--k];
+          if (j <= i) break;
+          const Vec3 d = xi - (x[j] + s);
+          const double cut = ri + radius[j] + skin;
+          out_j[m] = j;
+          out_image[m] = code;
+          m += norm2(d) < cut * cut;
+        }
+      };
+      for (std::size_t q = 0; q < n_stretches; ++q) {
+        const internal::CellStretch& st = stretches[q];  // one cell
+        walk(st.first, st.end, shift_[st.code], st.code);
       }
     }
     // A j is listed once (each neighbouring cell is visited once, or, along a two-cell periodic
@@ -647,16 +667,19 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
     // Insertion sort: a particle has a few pairs (the chute 5.8), where std::sort's set-up
     // outweighed the sorting.
     for (std::size_t q = 1; q < m; ++q) {
-      const Entry v = local[q];
+      const uint32_t vj = out_j[q];
+      const uint8_t vi = out_image[q];
       std::size_t r = q;
-      for (; r > 0 && local[r - 1].j > v.j; --r) local[r] = local[r - 1];
-      local[r] = v;
+      for (; r > 0 && out_j[r - 1] > vj; --r) {
+        out_j[r] = out_j[r - 1];
+        out_image[r] = out_image[r - 1];
+      }
+      out_j[r] = vj;
+      out_image[r] = vi;
     }
     offset[i + 1] = uint32_t(m);
-    for (std::size_t q = 0; q < m; ++q) {
-      mine.neighbor.push_back(local[q].j);
-      mine.image.push_back(local[q].image);
-    }
+    mine.neighbor.insert(mine.neighbor.end(), out_j, out_j + m);
+    mine.image.insert(mine.image.end(), out_image, out_image + m);
   }
   mine.total = mine.neighbor.size();
 #pragma omp barrier

@@ -191,6 +191,9 @@ class NeighborList {
   // For checkpoints: the lives whole (ContactLife, the file's form), and back.
   std::vector<ContactLife> joined_lives() const;
   void set_lives(const std::vector<ContactLife>& lives);
+  // Whether build() searches with AVX-512 where the CPU has it (pair_search_wide.h; the same
+  // lists as the scalar search). Tests turn it off to compare.
+  bool wide_search = true;
   // Per slot, set by ForceContributor::neighbor_list_built: 1 skips the pair in the contact loop
   // (e.g. elements joined by a beam). Empty: no exclusions. Reset at every build.
   std::vector<uint8_t> excluded;
