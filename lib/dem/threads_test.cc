@@ -272,10 +272,18 @@ TEST(Reproducibility, KicksAndDriftInTheParallelPassAreBitwiseTheSeparateSweeps)
         energies.push_back(sim->energy());
         EXPECT_GT(sim->statistics().list_builds, 5);
         EXPECT_GT(sim->statistics().resorts, 2);
-        // All but the run's last step; not with 1 thread, nor with the energy account here,
-        // where the ranges end inside blocks (2784 spheres are 6 blocks of 512).
-        const bool in_pass = threads > 1 && !energy;
-        EXPECT_EQ(sim->statistics().advances_in_pass, in_pass ? 1199 : 0);
+        // All but the run's last step; not with 1 thread. With the energy account only where
+        // the balancer's ranges happen to end at block ends (2784 spheres are 6 blocks of 512:
+        // they mostly end inside one, and where depends on the measured times; under ASan they
+        // once sat at a block end for one interval of 49 steps), so at most that.
+        const int64_t advances = sim->statistics().advances_in_pass;
+        if (threads == 1) {
+          EXPECT_EQ(advances, 0);
+        } else if (!energy) {
+          EXPECT_EQ(advances, 1199);
+        } else {
+          EXPECT_LE(advances, 1199);
+        }
       }
       for (std::size_t k = 1; k < states.size(); ++k) {
         EXPECT_TRUE(bitwise_equal(states[0], states[k]))
