@@ -609,6 +609,12 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
       batch.reset_contact[r] = nl.contact[batch.reset[r]];
       nl.contact[batch.reset[r]] = NeighborList::kNoContact;
       out.starts->ended.push_back(batch.reset_contact[r]);
+      if constexpr (kLedger) {
+        // The ended contacts' lives, read for their records after the sweeps: fetched now (a
+        // life is touched at its start and end only, so it comes from memory).
+        __builtin_prefetch(&nl.contact_sums[batch.reset_contact[r]]);
+        __builtin_prefetch(&nl.contact_start[batch.reset_contact[r]]);
+      }
     }
     if (batch.pair_stride == PairBatch::kSmall) {
       sweeps(std::integral_constant<std::size_t, PairBatch::kSmall>{}, b, e_end, n, n_reset);
