@@ -286,8 +286,6 @@ CLINKER_WIDE_DIAGNOSTICS_POP
 
 }  // namespace
 
-bool wide_cull_available(std::size_t particles) { return wide_available(particles); }
-
 template <bool kUniform>
 std::size_t cull_slots_wide(const Vec3* x, const double* radius, const uint32_t* offset,
                             const uint32_t* neighbor, const uint8_t* image, const uint32_t* contact,

@@ -55,7 +55,7 @@ struct PairBatch {
   // every thread is under 2 % of the particles' memory budget (400 bytes each), so that a small
   // system does not pay for it (set with `uniform`, from thread 0's batch).
   bool large_chunks = false;
-  // Whether the cull takes its AVX-512 form (wide_cull_available; set with `uniform`).
+  // Whether the cull takes its AVX-512 form (wide_available, wide.h; set with `uniform`).
   bool wide_cull = false;
   // The serial scatter's sums per particle of a chunk (force, torque, energy terms), zero
   // between chunks: each entry is reset where it is applied. Filled anew for every chunk, they
@@ -193,9 +193,8 @@ __attribute__((noinline)) std::size_t cull_slots(
 
 // Sweep A1 with AVX-512 (batch_kernel.cc): cull_slots's outputs, bitwise (every lane performs
 // the scalar loop's operations), 8 slots at a time; `slot`, `owner`, `reset` and `reset_owner`
-// need room for 8 entries past the chunk's slots. Only where wide_cull_available() says the CPU
-// has it (checked at run time; the rest of the library is built for generic x86-64).
-bool wide_cull_available(std::size_t particles);
+// need room for 8 entries past the chunk's slots. Only where wide_available() (wide.h) says the
+// CPU has it (checked at run time; the rest of the library is built for generic x86-64).
 template <bool kUniform>
 std::size_t cull_slots_wide(const Vec3* x, const double* radius, const uint32_t* offset,
                             const uint32_t* neighbor, const uint8_t* image, const uint32_t* contact,

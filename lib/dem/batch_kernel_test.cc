@@ -26,7 +26,7 @@ struct CullOut {
 // holding a contact, and (with `excluded`) a tenth marked excluded. Radii 0.8-1.2 mm, or all
 // 1 mm with `uniform`; about a third of the pairs touch.
 TEST(BatchKernel, WideCullEqualsTheScalarCull) {
-  if (!wide_cull_available(1000)) GTEST_SKIP() << "no AVX-512 on this CPU: the wide cull is unused";
+  if (!wide_available(1000)) GTEST_SKIP() << "no AVX-512 on this CPU: the wide cull is unused";
   const char* env = std::getenv("CLINKER_TEST_SEED");
   const uint64_t seed = env ? std::strtoull(env, nullptr, 10) : 12;
   std::printf("seed %llu (CLINKER_TEST_SEED)\n", static_cast<unsigned long long>(seed));

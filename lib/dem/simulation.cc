@@ -16,6 +16,7 @@
 #include "dem/batch_kernel.h"
 #include "dem/checkpoint.h"
 #include "dem/force_kernels.h"
+#include "dem/wide.h"
 
 namespace clinker::dem {
 
@@ -461,7 +462,7 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
       shape.uniform = p.radius[i] == shape.radius && p.mass[i] == shape.mass;
     }
     shape.large_chunks = internal::PairBatch::large_chunks_fit(n, threads);
-    shape.wide_cull = internal::wide_cull_available(n);
+    shape.wide_cull = internal::wide_available(n);
   }
   if (contact_starts_.size() != std::size_t(threads)) contact_starts_.resize(std::size_t(threads));
   // The force and torque accumulators start at zero, each thread's range zeroed by that thread

@@ -83,6 +83,27 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   return sim;
 }
 
+// The shaken 1000-sphere bed of the loop and ledger tests: the benchmark bed (lammps_hertz_history,
+// a floor, periodic in x and y), re-sorted every second build, its random velocities times 40
+// (0.4 m/s: collisions, sliding, rebuilds, re-sorts, periodic images).
+GranularBedSpec shaken_bed_spec(int threads, bool batched, bool energy, bool ledger,
+                                double max_duration) {
+  GranularBedSpec spec;
+  spec.particles = 1000;
+  spec.threads = threads;
+  spec.track_energy = energy;
+  spec.batched_kernels = batched;
+  spec.resort_interval = 2;
+  spec.ledger = ledger;
+  if (ledger) spec.ledger_max_duration = max_duration;
+  return spec;
+}
+std::unique_ptr<Simulation> make_shaken_bed(const GranularBedSpec& spec) {
+  auto sim = make_granular_bed(spec);
+  for (auto& v : sim->particles().velocity) v = 40.0 * v;
+  return sim;
+}
+
 // Everything that evolves, by id, as raw bits.
 std::vector<double> state_by_id(const Simulation& sim) {
   const auto& p = sim.particles();
@@ -197,20 +218,12 @@ TEST(Reproducibility, BatchedLammpsLoopEqualsTheGenericLoopBitwise) {
     std::size_t contacts = 0;
     for (auto [threads, batched] :
          {std::pair{1, true}, std::pair{2, true}, std::pair{1, false}, std::pair{2, false}}) {
-      GranularBedSpec spec;
-      spec.particles = 1000;
-      spec.threads = threads;
-      spec.track_energy = ledger;
-      spec.batched_kernels = batched;
-      spec.resort_interval = 2;
-      spec.ledger = ledger;
-      if (ledger) spec.ledger_max_duration = max_duration;
+      GranularBedSpec spec = shaken_bed_spec(threads, batched, ledger, ledger, max_duration);
       records.emplace_back();
       spec.ledger_consumer = [r = &records.back()](std::span<const CollisionRecord> in) {
         r->insert(r->end(), in.begin(), in.end());
       };
-      auto sim = make_granular_bed(spec);
-      for (auto& v : sim->particles().velocity) v = 40.0 * v;
+      auto sim = make_shaken_bed(spec);
       sim->run(1500);
       states.push_back(state_by_id(*sim));
       energies.push_back(sim->energy());
@@ -444,14 +457,7 @@ TEST(Ledger, AWindowsDissipationIsItsRecordsPlusTheChangeInTheLivesBitwiseForAny
     for (auto [threads, batched, energy] :
          {std::tuple{1, true, true}, std::tuple{1, true, false}, std::tuple{2, true, false},
           std::tuple{1, false, false}, std::tuple{2, false, false}}) {
-      GranularBedSpec spec;
-      spec.particles = 1000;
-      spec.threads = threads;
-      spec.track_energy = energy;
-      spec.batched_kernels = batched;
-      spec.resort_interval = 2;
-      spec.ledger = true;
-      spec.ledger_max_duration = max_duration;
+      GranularBedSpec spec = shaken_bed_spec(threads, batched, energy, true, max_duration);
       bool in_window = false;
       double recorded = 0;
       std::size_t records = 0;
@@ -460,8 +466,7 @@ TEST(Ledger, AWindowsDissipationIsItsRecordsPlusTheChangeInTheLivesBitwiseForAny
         for (const CollisionRecord& r : in) recorded += r.normal_dissipated + r.shear_dissipated;
         records += in.size();
       };
-      auto sim = make_granular_bed(spec);
-      for (auto& v : sim->particles().velocity) v = 40.0 * v;
+      auto sim = make_shaken_bed(spec);
       sim->run(300);
       const double live_start = sim->live_dissipation();
       in_window = true;

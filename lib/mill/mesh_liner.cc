@@ -218,7 +218,7 @@ void MeshLiner::add_forces(dem::Simulation& sim) {
   const bool moving = !options_.motion.stages.empty();
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<dem::WallLoad> block_load(blocks);
-  std::vector<double> block_dissipation(blocks, 0.0), block_elastic(blocks, 0.0);
+  std::vector<double> block_elastic(blocks, 0.0);
   std::vector<std::vector<dem::CollisionRecord>> block_records(use_ledger ? blocks : 0);
   const int64_t wall_id = -1 - options_.wall_index;
 
@@ -298,7 +298,6 @@ void MeshLiner::add_forces(dem::Simulation& sim) {
           load.torque -= dem::cross(point - pose.origin, cf.force);
           load.torque -= cf.rolling;
           load.power += dem::dot(cf.force, v_wall);
-          block_dissipation[blk] += cf.normal_dissipated + cf.shear_dissipated;
           block_elastic[blk] += cf.elastic_energy;
           if (update) {
             if (use_ledger) {
@@ -321,12 +320,11 @@ void MeshLiner::add_forces(dem::Simulation& sim) {
     }
   }
   load_ = dem::WallLoad{};
-  dissipation_ = 0, elastic_ = 0;
+  elastic_ = 0;
   for (std::size_t blk = 0; blk < blocks; ++blk) {
     load_.force += block_load[blk].force;
     load_.torque += block_load[blk].torque;
     load_.power += block_load[blk].power;
-    dissipation_ += block_dissipation[blk];
     elastic_ += block_elastic[blk];
   }
   if (use_ledger) {

@@ -63,7 +63,6 @@ class MeshLiner : public dem::ForceContributor {
   void particles_reordered(const std::vector<uint32_t>& order) override;
 
   const dem::WallLoad& load() const { return load_; }
-  double last_step_dissipation() const { return dissipation_; }  // J, during the last step
   // With the ledger: what the contacts in force have dissipated so far in their lives (J; by
   // particle index, each particle's contacts in order), as Simulation::live_dissipation.
   double live_dissipation() const;
@@ -98,7 +97,7 @@ class MeshLiner : public dem::ForceContributor {
   double z_min_ = 0, z_max_ = 0;
   std::vector<std::vector<Contact>> contacts_;  // per particle index
   dem::WallLoad load_;
-  double dissipation_ = 0, elastic_ = 0;
+  double elastic_ = 0;
   double last_time_ = -1;
 };
 
