@@ -50,4 +50,13 @@ class FitFailedError : public Error {
   int exit_code() const override { return 3; }
 };
 
+// A simulation whose state stopped being finite (a NaN or an infinity in a particle or a
+// wall's power): every later step would be too, so the run stops and writes nothing; exit
+// status 4 (`clinker mill run`).
+class DivergedError : public Error {
+ public:
+  using Error::Error;
+  int exit_code() const override { return 4; }
+};
+
 }  // namespace clinker

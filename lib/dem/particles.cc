@@ -67,6 +67,19 @@ double Particles::kinetic_energy() const {
   return e;
 }
 
+std::vector<std::size_t> Particles::non_finite() const {
+  const auto finite = [](const Vec3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+  };
+  std::vector<std::size_t> bad;
+  for (std::size_t i = 0; i < size(); ++i) {
+    if (!finite(position[i]) || !finite(velocity[i]) || !finite(angular_velocity[i])) {
+      bad.push_back(i);
+    }
+  }
+  return bad;
+}
+
 Vec3 Particles::momentum() const {
   Vec3 p{};
   for (std::size_t i = 0; i < size(); ++i) p += mass[i] * velocity[i];

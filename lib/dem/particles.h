@@ -41,6 +41,9 @@ struct Particles {
   Vec3 momentum() const;
   Vec3 angular_momentum() const;  // about the origin, spin included
   void renumber_after_restore();  // the next free id follows the largest id held
+  // Indices of the particles whose position, velocity or spin is not finite (none allocated
+  // while all are finite).
+  std::vector<std::size_t> non_finite() const;
 
  private:
   int64_t next_id_ = 0;

@@ -444,6 +444,45 @@ PairRun pair_across(bool periodic, double length = 0.012) {
   return out;
 }
 
+// A centre driven through a wall (a 1 mm clinker particle nipped between a ball and the P6's
+// bowl) must be pushed back in. Before the wall tests knew the far side, the shell's closest
+// point flipped the normal outwards: the sphere was expelled, and once it was more than a radius
+// out the overlap was negative and the Hertz law's square root NaN. Started with its centre a
+// third of a radius beyond the shell (or below a floor), at rest, without gravity, the sphere is
+// back inside within a few contact times; one wholly beyond touches nothing and stays put.
+TEST(Walls, CentreDrivenThroughAWallIsPushedBackIn) {
+  const double rc = 0.02;
+  auto run = [&](WallGeometry geometry, Vec3 start, Vec3 inward) {
+    SimulationOptions o = single_sphere_options({0, 0, 0});
+    Simulation sim(open_box(0.05), single_material<HertzMindlin>(hertz(0.3, 0.5)), o);
+    Wall w;
+    w.geometry = geometry;
+    sim.add_wall(w);
+    ParticleInit p;
+    p.radius = kRadius;
+    p.density = kDensity;
+    p.position = start;
+    sim.add_particle(p);
+    sim.run(2000);
+    const auto& q = sim.particles();
+    EXPECT_TRUE(q.non_finite().empty());
+    return std::pair{dot(q.position[0] - start, inward), dot(q.velocity[0], inward)};
+  };
+  const Vec3 x_out{rc + kRadius / 3, 0, 0};
+  const auto [shell_moved, shell_speed] =
+      run(CylinderInsideWall{{0, 0, 0}, {0, 0, 1}, rc, 0}, x_out, {-1, 0, 0});
+  EXPECT_GT(shell_moved, 4 * kRadius / 3) << "not back inside the shell";
+  EXPECT_GT(shell_speed, 0);
+  const auto [floor_moved, floor_speed] =
+      run(PlaneWall{{0, 0, 0}, {0, 0, 1}, 0}, {0, 0, -kRadius / 3}, {0, 0, 1});
+  EXPECT_GT(floor_moved, 4 * kRadius / 3) << "not back above the floor";
+  EXPECT_GT(floor_speed, 0);
+  const auto [gone_moved, gone_speed] =
+      run(CylinderInsideWall{{0, 0, 0}, {0, 0, 1}, rc, 0}, {rc + 1.5 * kRadius, 0, 0}, {-1, 0, 0});
+  EXPECT_EQ(gone_moved, 0);
+  EXPECT_EQ(gone_speed, 0);
+}
+
 TEST(Periodic, ParticleCrossingTheBoundaryKeepsItsContact) {
   // The pair crosses x = 12 mm (periodic) within the first ms; the same pair in a wide open box
   // is the reference. Wrapping moves a position by the box length, which changes its last bits

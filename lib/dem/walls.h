@@ -58,6 +58,18 @@ struct WallContactGeometry {
   double r_eff;  // effective radius of the contact (see contact_laws.h)
 };
 
+// A centre that has crossed a wall (it should not with a stable step, but a small particle
+// nipped between a ball and the wall can be driven through): the contact point is put a hair
+// behind the centre, on the wall's side, so that the law pushes the particle back along the
+// wall's normal with the force of an overlap of one radius, the most the kernels can express
+// (they take the overlap as radius - |centre - point|). Without it the far side's closest point
+// flips the normal outwards, and the particle is expelled; beyond one radius the overlap turns
+// negative and a Hertz law's square root is NaN. A centre more than a radius beyond has left
+// (no contact).
+inline Vec3 crossed_contact_point(Vec3 x, Vec3 outward, double radius) {
+  return x + (1e-6 * radius) * outward;
+}
+
 // Half-space boundary {(x - point)·normal >= 0}; particles live on the normal's side. With
 // disk_radius > 0 only the disk of that radius about `point` touches (a cylinder's closed end).
 struct PlaneWall {
@@ -66,9 +78,12 @@ struct PlaneWall {
   double disk_radius = 0;
   std::optional<WallContactGeometry> contact(Vec3 x, double radius) const {
     const double d = dot(x - point, normal);
-    if (d <= 0.0 || d >= radius) return std::nullopt;
+    if (d >= radius || d <= -radius) return std::nullopt;
     const Vec3 foot = x - d * normal;
     if (disk_radius > 0.0 && norm2(foot - point) > disk_radius * disk_radius) return std::nullopt;
+    if (d <= 0.0) {
+      return WallContactGeometry{crossed_contact_point(x, -1.0 * normal, radius), radius};
+    }
     return WallContactGeometry{foot, radius};
   }
 };
@@ -91,9 +106,11 @@ struct CylinderInsideWall {
     if (clear > 0.0 && norm2(rho) < (1.0 - 1e-9) * clear * clear) return std::nullopt;
     const double s = norm(rho);
     const double gap = radius - s;
-    if (gap >= r || s == 0.0) return std::nullopt;
+    if (gap >= r || gap <= -r || s == 0.0) return std::nullopt;
+    const double r_eff = r * radius / (radius - r);
+    if (gap <= 0.0) return WallContactGeometry{crossed_contact_point(x, (1.0 / s) * rho, r), r_eff};
     const Vec3 point = axis_point + h * axis + (radius / s) * rho;
-    return WallContactGeometry{point, r * radius / (radius - r)};
+    return WallContactGeometry{point, r_eff};
   }
 };
 

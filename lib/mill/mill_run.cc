@@ -1,5 +1,7 @@
 #include "mill/mill_run.h"
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -7,7 +9,10 @@
 #include <cmath>
 #include <optional>
 #include <set>
+#include <string>
+#include <vector>
 
+#include "core/error.h"
 #include "core/progress.h"
 #include "mill/mill_checkpoint.h"
 #include "mill/snapshots.h"
@@ -22,6 +27,51 @@ PairKind pair_kind(int group_a, int group_b) {
   if (group_a == kBallGroup && group_b == kBallGroup) return PairKind::kBallBall;
   if (group_a == kClinkerGroup && group_b == kClinkerGroup) return PairKind::kClinkerClinker;
   return PairKind::kBallClinker;
+}
+
+// Why a run stopped with a state that is no longer finite, and what to try (DivergedError).
+std::string divergence_message(const dem::Simulation& sim, const std::vector<std::size_t>& bad,
+                               const RunLoopState& loop, const MillRunResult& result,
+                               double time_step_fraction, int64_t good_checkpoint_step,
+                               const std::filesystem::path& path) {
+  std::string what;
+  if (!bad.empty()) {
+    // The ones named are those with the smallest ids (the engine's order is spatial).
+    const auto& p = sim.particles();
+    std::vector<std::size_t> named = bad;
+    std::sort(named.begin(), named.end(), [&](auto a, auto b) { return p.id[a] < p.id[b]; });
+    named.resize(std::min<std::size_t>(named.size(), 3));
+    std::vector<std::string> each;
+    for (std::size_t i : named) {
+      each.push_back(
+          fmt::format("id {} ({}, diameter {:.4g} mm, position ({:.4g}, {:.4g}, "
+                      "{:.4g}) m, velocity ({:.4g}, {:.4g}, {:.4g}) m/s)",
+                      p.id[i], p.group[i] == kBallGroup ? "ball" : "clinker", 2e3 * p.radius[i],
+                      p.position[i].x, p.position[i].y, p.position[i].z, p.velocity[i].x,
+                      p.velocity[i].y, p.velocity[i].z));
+    }
+    what = fmt::format("{} of {} particles are not finite, among them {}", bad.size(), p.size(),
+                       fmt::join(each, "; "));
+  } else {
+    what = fmt::format(
+        "every particle is finite, but the walls' work on the charge is {} J and the contacts' "
+        "dissipation {} J",
+        loop.work, loop.dissipated);
+  }
+  const auto& by_kind = result.max_overlap_ratio_by_kind;
+  const auto worst = std::max_element(by_kind.begin(), by_kind.end()) - by_kind.begin();
+  std::string message = fmt::format(
+      "mill run: the state is no longer finite at step {} ({:.6g} s of mill time; it is checked "
+      "every 1000 steps): {}. The largest overlap until then: {:.3g} % of a radius ({}). A "
+      "common cause is a contact stiffer than the time step resolves: try a lower "
+      "run.time_step_fraction (now {}, dt = {:.3g} s). Nothing was written.",
+      sim.step_count(), sim.time(), what, 100 * result.max_overlap_ratio,
+      name(static_cast<PairKind>(worst)), time_step_fraction, sim.options().dt);
+  if (good_checkpoint_step >= 0) {
+    message += fmt::format(" The checkpoint {} (step {}) holds the last state checked finite.",
+                           path.string(), good_checkpoint_step);
+  }
+  return message;
 }
 
 }  // namespace
@@ -114,9 +164,21 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     sim.step();
     ++loop.step;
   };
+  // A NaN or an infinity never goes away again: a run of hours would finish with NaN powers.
+  // So the state is checked every 1000 steps and before each checkpoint (a checkpoint then
+  // never holds a bad state); the check reads each particle once, a fraction of one step.
+  int64_t good_checkpoint_step = -1;
+  auto check_finite = [&] {
+    const std::vector<std::size_t> bad = particles.non_finite();
+    if (bad.empty() && std::isfinite(loop.work) && std::isfinite(loop.dissipated)) return;
+    throw DivergedError(divergence_message(sim, bad, loop, result, run.time_step_fraction,
+                                           good_checkpoint_step, checkpoint.path));
+  };
   auto maybe_checkpoint = [&] {
     if (!checkpoint.due(sim.step_count())) return;
+    check_finite();
     sim.write_checkpoint(checkpoint.path);
+    good_checkpoint_step = sim.step_count();
     if (checkpoint.written) checkpoint.written(checkpoint.path);
   };
 
@@ -126,7 +188,10 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
       step();
       loop.work += wall_power() * dt;
       // A revolution of a large drum takes many minutes: report within it, not only after.
-      if (loop.step % 1000 == 0) progress.advance(1000);
+      if (loop.step % 1000 == 0) {
+        check_finite();
+        progress.advance(1000);
+      }
       if (loop.step < steps_per_rev) maybe_checkpoint();
     }
     progress.advance(static_cast<std::size_t>(steps_per_rev % 1000));
@@ -189,9 +254,13 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
       next_end = revolution_end(++next_revolution);
     }
     if (snapshots && (s + 1) % snapshot_every == 0) snapshots->write(sim);
-    if ((s + 1) % 1000 == 0) progress.advance(1000);
+    if ((s + 1) % 1000 == 0) {
+      check_finite();
+      progress.advance(1000);
+    }
     if (loop.step < sample_steps) maybe_checkpoint();
   }
+  check_finite();
   const double work = loop.work, dissipated = loop.dissipated + model.live_dissipation();
   if (snapshots) {
     snapshots->finish();

@@ -5,7 +5,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <filesystem>
+#include <limits>
 #include <numbers>
+#include <string>
+
+#include <unistd.h>
 
 #include "core/error.h"
 
@@ -137,15 +142,9 @@ TEST(MillRun, DrumCentrifugesAboveCriticalSpeedAndCascadesBelow) {
 }
 
 // The run reports the largest overlap per pair kind, relative to the smaller radius. With the
-// P6's balls on 1e7 N/m and 4-8 mm clinker on the soft 1e5 N/m default, a clinker pair at the
-// same approach speed overlaps about 7x more of its radius than two balls (δ/r = v sqrt(m*/k)/r:
-// 0.027 v against 0.004 v, v in m/s), so the clinker-clinker figure is well above ball-ball's;
-// the overall figure is the largest of the kinds, and a kind with a collision has a figure
-// (measured: clinker-clinker 9.5 %, ball-ball 1.6 %; < 1 s).
-TEST(MillRun, LargestOverlapIsReportedPerPairKind) {
-  // Half a revolution of warm-up and of sampling, with or without the clinker.
-  auto short_p6 = [](std::string_view clinker) {
-    return config_of(fmt::format(R"([mill]
+// The P6 for half a revolution of warm-up and of sampling, with or without the clinker.
+MillConfig short_p6(std::string_view clinker) {
+  return config_of(fmt::format(R"([mill]
 kind = "planetary"
 {}
 [run]
@@ -154,8 +153,15 @@ warmup_revolutions_min = 0.5
 warmup_revolutions_max = 0.5
 sample_revolutions = 0.5
 )",
-                                 clinker));
-  };
+                               clinker));
+}
+
+// P6's balls on 1e7 N/m and 4-8 mm clinker on the soft 1e5 N/m default, a clinker pair at the
+// same approach speed overlaps about 7x more of its radius than two balls (δ/r = v sqrt(m*/k)/r:
+// 0.027 v against 0.004 v, v in m/s), so the clinker-clinker figure is well above ball-ball's;
+// the overall figure is the largest of the kinds, and a kind with a collision has a figure
+// (measured: clinker-clinker 9.5 %, ball-ball 1.6 %; < 1 s).
+TEST(MillRun, LargestOverlapIsReportedPerPairKind) {
   MillConfig c = short_p6(R"([clinker]
 enabled = true
 mass = "20 g"
@@ -188,6 +194,46 @@ diameter_max = "8 mm")");
   for (auto k : {PairKind::kBallClinker, PairKind::kClinkerClinker, PairKind::kClinkerWall}) {
     EXPECT_EQ(rb.max_overlap_ratio_by_kind[static_cast<int>(k)], 0) << name(k);
   }
+}
+
+// A NaN never leaves a DEM state again, so a run whose state stops being finite must stop (a
+// 1-2 mm P6 feed ran for two hours to NaN powers before this check). A ball is given a NaN
+// velocity just after the first checkpoint: the run throws DivergedError within 1000 steps,
+// names the ball and the last good checkpoint, and writes no checkpoint of the bad state.
+TEST(MillRun, StopsWhenTheStateIsNoLongerFinite) {
+  MillConfig c = short_p6("");
+  MillModel m = build_mill(c);
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("clinker_mill_diverged_" + std::to_string(::getpid()));
+  dem::CheckpointSchedule ck;
+  ck.path = path;
+  ck.every_steps = 1500;
+  ck.identity = "diverging test";
+  int written = 0;
+  int64_t poisoned_id = -1;
+  ck.written = [&](const std::filesystem::path&) {
+    if (++written > 1) return;
+    auto& p = m.simulation->particles();
+    p.velocity[3].y = std::numeric_limits<double>::quiet_NaN();
+    poisoned_id = p.id[3];
+  };
+  std::string message;
+  try {
+    run_mill(m, c.run, {}, ck);
+  } catch (const DivergedError& e) {
+    message = e.what();
+    EXPECT_EQ(e.exit_code(), 4);
+  }
+  std::filesystem::remove(path);
+  ASSERT_FALSE(message.empty()) << "the run did not stop";
+  EXPECT_EQ(written, 1) << "a checkpoint of the bad state was written";
+  EXPECT_LE(m.simulation->step_count(), 1500 + 1000);
+  // By then the NaN has spread through the ball's contacts; the lowest ids are named.
+  EXPECT_NE(message.find("particles are not finite, among them id"), std::string::npos) << message;
+  EXPECT_NE(message.find(fmt::format("id {} (ball", poisoned_id)), std::string::npos) << message;
+  EXPECT_NE(message.find("run.time_step_fraction"), std::string::npos) << message;
+  EXPECT_NE(message.find(fmt::format("{} (step 1500)", path.string())), std::string::npos)
+      << message;
 }
 
 TEST(MillConfig, PaperLiteralPresetReadsTheBowlSpeedAsAbsolute) {
