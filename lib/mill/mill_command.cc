@@ -540,7 +540,7 @@ void sweep(const SweepOptions& o) {
   MpiSession mpi;
   if (mpi.rank() == 0) std::filesystem::create_directories(o.output);
   mpi.barrier();
-  int ran = 0;
+  int ran = 0, failed = 0;
   for (std::size_t i = static_cast<std::size_t>(mpi.rank()); i < cases.size();
        i += static_cast<std::size_t>(mpi.size())) {
     const auto& c = cases[i];
@@ -555,17 +555,35 @@ void sweep(const SweepOptions& o) {
     run_options.config.overrides = c.overrides;
     run_options.input = o.input;
     run_options.output = c.file.string();
-    run(run_options);
-    ++ran;
+    // One bad case (a run whose state went non-finite, a file that cannot be written) must not
+    // stop the others, nor leave the other ranks waiting for this one at the sums below.
+    try {
+      run(run_options);
+      ++ran;
+    } catch (const Error& e) {
+      spdlog::error("case {}/{} ({}) failed, no file written: {}", i + 1, cases.size(), c.label,
+                    e.what());
+      ++failed;
+    }
   }
-  const int total = mpi.sum(ran);
-  if (mpi.rank() != 0) return;
-  std::cout << fmt::format("sweep: {} case(s) run, {} kept, on {} rank(s)\n", total,
-                           cases.size() - static_cast<std::size_t>(total), mpi.size());
-  ShowOptions show_options;
-  for (const auto& c : cases) show_options.inputs.push_back(c.file.string());
-  show_options.output = (std::filesystem::path(o.output) / "sweep.svg").string();
-  show(show_options);
+  const int total = mpi.sum(ran), failures = mpi.sum(failed);
+  if (mpi.rank() == 0) {
+    std::cout << fmt::format("sweep: {} case(s) run, {} kept, {} failed, on {} rank(s)\n", total,
+                             cases.size() - static_cast<std::size_t>(total + failures), failures,
+                             mpi.size());
+    ShowOptions show_options;
+    for (const auto& c : cases) {
+      if (std::filesystem::exists(c.file)) show_options.inputs.push_back(c.file.string());
+    }
+    show_options.output = (std::filesystem::path(o.output) / "sweep.svg").string();
+    if (!show_options.inputs.empty()) show(show_options);
+  }
+  if (failures > 0) {
+    throw Error(fmt::format(
+        "clinker mill sweep: {} of {} case(s) failed (their messages are above); the files of "
+        "the others are written, and a rerun runs only the missing ones",
+        failures, cases.size()));
+  }
 }
 
 struct ShapeOptions {

@@ -44,16 +44,38 @@ std::string sweep(const std::string& dir, const std::string& values = "'250 rpm'
 TEST(MillSweep, SameSpectraOnOneRankAndTwoKeptOnRerun) {
   std::string out;
   ASSERT_EQ(run(sweep("one"), &out), 0) << out;
-  EXPECT_NE(out.find("2 case(s) run, 0 kept, on 1 rank(s)"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 case(s) run, 0 kept, 0 failed, on 1 rank(s)"), std::string::npos) << out;
   const std::string mpirun =
       "OMPI_MCA_rmaps_base_oversubscribe=1 mpirun --allow-run-as-root --oversubscribe -np 2 ";
   ASSERT_EQ(run(mpirun + sweep("two"), &out), 0) << out;
-  EXPECT_NE(out.find("2 case(s) run, 0 kept, on 2 rank(s)"), std::string::npos) << out;
+  EXPECT_NE(out.find("2 case(s) run, 0 kept, 0 failed, on 2 rank(s)"), std::string::npos) << out;
   for (const char* f : {"250rpm.h5", "500rpm.h5"}) {
     EXPECT_EQ(h5::content_digest(kDir / "one" / f), h5::content_digest(kDir / "two" / f)) << f;
   }
   ASSERT_EQ(run(sweep("one"), &out), 0) << out;
   EXPECT_NE(out.find("0 case(s) run, 2 kept"), std::string::npos) << out;
+  fs::remove_all(kDir);
+}
+
+// A case that fails (here its file cannot be written: a directory holds the name of its
+// temporary file) is reported, the other rank's case still runs and is written, and the sweep
+// exits non-zero. Before, the failing rank left with its error and the other waited for it
+// at the case count for ever.
+TEST(MillSweep, FailedCaseIsReportedAndTheOthersAreWritten) {
+  std::string out;
+  fs::create_directories(kDir / "fail" / "250rpm.h5.tmp");
+  // Bounded: without the fix the command never ends.
+  const std::string mpirun =
+      "OMPI_MCA_rmaps_base_oversubscribe=1 timeout 300 mpirun --allow-run-as-root "
+      "--oversubscribe -np 2 ";
+  EXPECT_NE(run(mpirun + sweep("fail"), &out), 0) << out;
+  EXPECT_NE(out.find("case 1/2 (mill.disk_speed = 250 rpm) failed, no file written"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("1 case(s) run, 0 kept, 1 failed, on 2 rank(s)"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 of 2 case(s) failed"), std::string::npos) << out;
+  EXPECT_TRUE(fs::exists(kDir / "fail" / "500rpm.h5"));
+  EXPECT_FALSE(fs::exists(kDir / "fail" / "250rpm.h5"));
   fs::remove_all(kDir);
 }
 
