@@ -390,7 +390,7 @@ void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geo
     const Vec3 xi = p.position[i];
     const double ri = p.radius[i];
     const auto hit = geometry.contact(c.moving ? pose.to_body(xi) : xi, ri);
-    if (!hit) {
+    auto apart = [&] {
       if (c.touch[i]) {
         if constexpr (kLedger) {
           records->push_back(
@@ -399,6 +399,9 @@ void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geo
         c.touch[i] = 0;
         c.shear[i] = Vec3{};
       }
+    };
+    if (!hit) {
+      apart();
       return;
     }
     const Vec3 point = c.moving ? pose.to_world(hit->point) : hit->point;
@@ -409,6 +412,13 @@ void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geo
     k.rinv = 1.0 / k.r;
     k.rsqinv = 1.0 / rsq;
     k.overlap = ri - k.r;
+    // The geometry tests the body frame, the law gets the world frame: where a moving wall's
+    // contact ends, the two roundings can disagree on the sign of an overlap of ~1e-17 m, and a
+    // Hertz law's sqrt(R* δ) of a negative δ is NaN (a 1-2 mm P6 feed met one in 1.7e6 steps).
+    if (!(k.overlap > 0.0)) {
+      apart();
+      return;
+    }
     k.r_eff = hit->r_eff;
     k.m_eff = p.mass[i];
     const Vec3 v_wall = c.moving ? pose.velocity_at(point) : Vec3{};

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -481,6 +482,46 @@ TEST(Walls, CentreDrivenThroughAWallIsPushedBackIn) {
       run(CylinderInsideWall{{0, 0, 0}, {0, 0, 1}, rc, 0}, {rc + 1.5 * kRadius, 0, 0}, {-1, 0, 0});
   EXPECT_EQ(gone_moved, 0);
   EXPECT_EQ(gone_speed, 0);
+}
+
+// Where a turning wall's contact ends, the geometry's test (body frame) and the law's overlap
+// (world frame) are two roundings of one distance: they can disagree on the sign of an overlap
+// of ~1e-17 m, and a Hertz law's sqrt(R* δ) of a negative δ is NaN. (A 1-2 mm clinker particle
+// leaving the P6's bowl wall did so after 1.7e6 steps and turned the whole charge to NaN.) Such
+// a place is searched for on a turned shell, and a sphere at rest there must stay finite
+// and at rest.
+TEST(Walls, OverlapThatRoundsToZeroInTheWorldFrameIsNoContact) {
+  const double rc = 0.05;
+  RigidMotion motion;
+  motion.stages.push_back(MotionStage{{0, 0, 0}, {0, 0, 1}, 10.0, 0.7, {}});
+  const CylinderInsideWall shell{{0, 0, 0}, {0, 0, 1}, rc, 0};
+  const Pose pose = motion.pose_at(0);
+  std::optional<Vec3> place;
+  for (int a = 0; a < 200 && !place; ++a) {
+    const double phi = 0.1 + 0.0137 * a;
+    for (int n = -64; n <= 64 && !place; ++n) {
+      const double s = rc - kRadius + n * 1e-18;
+      const Vec3 x{s * std::cos(phi), s * std::sin(phi), 0};
+      const auto hit = shell.contact(pose.to_body(x), kRadius);
+      if (hit && kRadius - norm(x - pose.to_world(hit->point)) <= 0.0) place = x;
+    }
+  }
+  ASSERT_TRUE(place) << "no place where the two roundings disagree";
+  SimulationOptions o = single_sphere_options({0, 0, 0});
+  Simulation sim(open_box(0.06), single_material<HertzMindlin>(hertz(0.3, 0.5)), o);
+  Wall w;
+  w.geometry = shell;
+  w.motion = motion;
+  sim.add_wall(w);
+  ParticleInit p;
+  p.radius = kRadius;
+  p.density = kDensity;
+  p.position = *place;
+  sim.add_particle(p);
+  sim.run(1);
+  EXPECT_TRUE(sim.particles().non_finite().empty());
+  // The next step's rounding may see a touch of ~1e-17 m: a force of that order, no more.
+  EXPECT_LT(norm(sim.particles().velocity[0]), 1e-12);
 }
 
 TEST(Periodic, ParticleCrossingTheBoundaryKeepsItsContact) {

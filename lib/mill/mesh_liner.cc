@@ -258,6 +258,9 @@ void MeshLiner::add_forces(dem::Simulation& sim) {
           k.rinv = 1.0 / k.r;
           k.rsqinv = 1.0 / rsq;
           k.overlap = ri - k.r;
+          // The facet test (body frame) and this distance can disagree on the sign of an overlap
+          // of ~1e-17 m: such a pair is apart, as for the analytic walls (force_kernels.h).
+          if (!(k.overlap > 0.0)) continue;
           k.r_eff = ri;  // a facet is a plane
           k.m_eff = p.mass[i];
           const Vec3 point = xi - k.del;
