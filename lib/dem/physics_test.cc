@@ -445,6 +445,20 @@ PairRun pair_across(bool periodic, double length = 0.012) {
   return out;
 }
 
+// The wall tests' sphere: Hertz-Mindlin (μ 0.3, e 0.5) at rest at `start` beside one wall, in
+// a 0.06 m box, without gravity.
+std::unique_ptr<Simulation> sphere_at_rest_by(const Wall& wall, Vec3 start) {
+  auto sim = std::make_unique<Simulation>(
+      open_box(0.06), single_material<HertzMindlin>(hertz(0.3, 0.5)), single_sphere_options({}));
+  sim->add_wall(wall);
+  ParticleInit p;
+  p.radius = kRadius;
+  p.density = kDensity;
+  p.position = start;
+  sim->add_particle(p);
+  return sim;
+}
+
 // A centre driven through a wall (a 1 mm clinker particle nipped between a ball and the P6's
 // bowl) must be pushed back in. Before the wall tests knew the far side, the shell's closest
 // point flipped the normal outwards: the sphere was expelled, and once it was more than a radius
@@ -454,16 +468,10 @@ PairRun pair_across(bool periodic, double length = 0.012) {
 TEST(Walls, CentreDrivenThroughAWallIsPushedBackIn) {
   const double rc = 0.02;
   auto run = [&](WallGeometry geometry, Vec3 start, Vec3 inward) {
-    SimulationOptions o = single_sphere_options({0, 0, 0});
-    Simulation sim(open_box(0.05), single_material<HertzMindlin>(hertz(0.3, 0.5)), o);
     Wall w;
     w.geometry = geometry;
-    sim.add_wall(w);
-    ParticleInit p;
-    p.radius = kRadius;
-    p.density = kDensity;
-    p.position = start;
-    sim.add_particle(p);
+    auto at_wall = sphere_at_rest_by(w, start);
+    Simulation& sim = *at_wall;
     sim.run(2000);
     const auto& q = sim.particles();
     EXPECT_TRUE(q.non_finite().empty());
@@ -507,17 +515,11 @@ TEST(Walls, OverlapThatRoundsToZeroInTheWorldFrameIsNoContact) {
     }
   }
   ASSERT_TRUE(place) << "no place where the two roundings disagree";
-  SimulationOptions o = single_sphere_options({0, 0, 0});
-  Simulation sim(open_box(0.06), single_material<HertzMindlin>(hertz(0.3, 0.5)), o);
   Wall w;
   w.geometry = shell;
   w.motion = motion;
-  sim.add_wall(w);
-  ParticleInit p;
-  p.radius = kRadius;
-  p.density = kDensity;
-  p.position = *place;
-  sim.add_particle(p);
+  auto at_wall = sphere_at_rest_by(w, *place);
+  Simulation& sim = *at_wall;
   sim.run(1);
   EXPECT_TRUE(sim.particles().non_finite().empty());
   // The next step's rounding may see a touch of ~1e-17 m: a force of that order, no more.
