@@ -64,7 +64,7 @@ std::string divergence_message(const dem::Simulation& sim, const std::vector<std
       "mill run: the state is no longer finite at step {} ({:.6g} s of mill time; it is checked "
       "every 1000 steps): {}. The largest overlap until then: {:.3g} % of a radius ({}). A "
       "common cause is a contact stiffer than the time step resolves: try a lower "
-      "run.time_step_fraction (now {}, dt = {:.3g} s). Nothing was written.",
+      "run.time_step_fraction (now {}, dt = {:.3g} s). No spectrum file was written.",
       sim.step_count(), sim.time(), what, 100 * result.max_overlap_ratio,
       name(static_cast<PairKind>(worst)), time_step_fraction, sim.options().dt);
   if (good_checkpoint_step >= 0) {
@@ -167,17 +167,20 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
   // A NaN or an infinity never goes away again: a run of hours would finish with NaN powers.
   // So the state is checked every 1000 steps and before each checkpoint (a checkpoint then
   // never holds a bad state); the check reads each particle once, a fraction of one step.
-  int64_t good_checkpoint_step = -1;
+  // A restart's checkpoint is the last good state until this run writes one.
+  std::filesystem::path good_checkpoint = checkpoint.restart;
+  int64_t good_checkpoint_step = checkpoint.restart.empty() ? -1 : first_step;
   auto check_finite = [&] {
     const std::vector<std::size_t> bad = particles.non_finite();
     if (bad.empty() && std::isfinite(loop.work) && std::isfinite(loop.dissipated)) return;
     throw DivergedError(divergence_message(sim, bad, loop, result, run.time_step_fraction,
-                                           good_checkpoint_step, checkpoint.path));
+                                           good_checkpoint_step, good_checkpoint));
   };
   auto maybe_checkpoint = [&] {
     if (!checkpoint.due(sim.step_count())) return;
     check_finite();
     sim.write_checkpoint(checkpoint.path);
+    good_checkpoint = checkpoint.path;
     good_checkpoint_step = sim.step_count();
     if (checkpoint.written) checkpoint.written(checkpoint.path);
   };
