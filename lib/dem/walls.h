@@ -58,14 +58,14 @@ struct WallContactGeometry {
   double r_eff;  // effective radius of the contact (see contact_laws.h)
 };
 
-// A centre that has crossed a wall (it should not with a stable step, but a small particle
-// nipped between a ball and the wall can be driven through): the contact point is put a hair
-// behind the centre, on the wall's side, so that the law pushes the particle back along the
-// wall's normal with the force of an overlap of one radius, the most the kernels can express
-// (they take the overlap as radius - |centre - point|). Without it the far side's closest point
-// flips the normal outwards, and the particle is expelled; beyond one radius the overlap turns
-// negative and a Hertz law's square root is NaN. A centre more than a radius beyond has left
-// (no contact).
+// A centre that has crossed a wall (it should not with a stable step, but a soft spring can let
+// a nipped particle through: the P6's linear clinker law reaches 74 % of a radius): the contact
+// point is put a hair behind the centre, on the wall's side, so that the law pushes the particle
+// back along the wall's normal with the force of an overlap of one radius, the most the kernels
+// can express (they take the overlap as radius - |centre - point|). Without it the far side's
+// closest point flips the normal outwards, and the particle is expelled; beyond one radius the
+// overlap turns negative and a Hertz law's square root is NaN. A centre more than a radius
+// beyond has left (no contact).
 inline Vec3 crossed_contact_point(Vec3 x, Vec3 outward, double radius) {
   return x + (1e-6 * radius) * outward;
 }
