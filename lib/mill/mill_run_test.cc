@@ -200,11 +200,13 @@ diameter_max = "8 mm")");
 // 1-2 mm P6 feed ran for two hours to NaN powers before this check). A ball is given a NaN
 // velocity just after the first checkpoint: the run throws DivergedError within 1000 steps,
 // names the ball and the last good checkpoint, and writes no checkpoint of the bad state.
+// A restart from a checkpoint of a bad state stops at its first check.
 TEST(MillRun, StopsWhenTheStateIsNoLongerFinite) {
   MillConfig c = short_p6("");
   MillModel m = build_mill(c);
   const auto path = std::filesystem::temp_directory_path() /
                     ("clinker_mill_diverged_" + std::to_string(::getpid()));
+  const auto bad_path = std::filesystem::path(path.string() + "_bad");
   dem::CheckpointSchedule ck;
   ck.path = path;
   ck.every_steps = 1500;
@@ -216,6 +218,7 @@ TEST(MillRun, StopsWhenTheStateIsNoLongerFinite) {
     auto& p = m.simulation->particles();
     p.velocity[3].y = std::numeric_limits<double>::quiet_NaN();
     poisoned_id = p.id[3];
+    m.simulation->write_checkpoint(bad_path);  // what a run without the check could have left
   };
   std::string message;
   try {
@@ -234,6 +237,24 @@ TEST(MillRun, StopsWhenTheStateIsNoLongerFinite) {
   EXPECT_NE(message.find("run.time_step_fraction"), std::string::npos) << message;
   EXPECT_NE(message.find(fmt::format("{} (step 1500)", path.string())), std::string::npos)
       << message;
+
+  // Restarted from a checkpoint that holds the bad state: it stops at the first check, and until
+  // the run writes a checkpoint of its own the one it started from is the last one named.
+  dem::CheckpointSchedule restart;
+  restart.restart = bad_path;
+  restart.identity = ck.identity;
+  MillModel again = build_mill(c);
+  std::string restarted;
+  try {
+    run_mill(again, c.run, {}, restart);
+  } catch (const DivergedError& e) {
+    restarted = e.what();
+  }
+  std::filesystem::remove(bad_path);
+  ASSERT_FALSE(restarted.empty()) << "the restarted run did not stop";
+  EXPECT_LE(again.simulation->step_count(), 1500 + 1000);
+  EXPECT_NE(restarted.find(fmt::format("{} (step 1500)", bad_path.string())), std::string::npos)
+      << restarted;
 }
 
 TEST(MillConfig, PaperLiteralPresetReadsTheBowlSpeedAsAbsolute) {
