@@ -463,8 +463,9 @@ std::unique_ptr<Simulation> sphere_at_rest_by(const Wall& wall, Vec3 start) {
 // bowl) must be pushed back in. Before the wall tests knew the far side, the shell's closest
 // point flipped the normal outwards: the sphere was expelled, and once it was more than a radius
 // out the overlap was negative and the Hertz law's square root NaN. Started with its centre a
-// third of a radius beyond the shell (or below a floor), at rest, without gravity, the sphere is
-// back inside within a few contact times; one wholly beyond touches nothing and stays put.
+// third of a radius beyond the shell (or below a floor, or inside a lifter bar), at rest, without
+// gravity, the sphere is back inside within a few contact times; one wholly beyond touches nothing
+// and stays put.
 TEST(Walls, CentreDrivenThroughAWallIsPushedBackIn) {
   const double rc = 0.02;
   auto run = [&](WallGeometry geometry, Vec3 start, Vec3 inward) {
@@ -486,6 +487,11 @@ TEST(Walls, CentreDrivenThroughAWallIsPushedBackIn) {
       run(PlaneWall{{0, 0, 0}, {0, 0, 1}, 0}, {0, 0, -kRadius / 3}, {0, 0, 1});
   EXPECT_GT(floor_moved, 4 * kRadius / 3) << "not back above the floor";
   EXPECT_GT(floor_speed, 0);
+  // A lifter bar (5 mm high and wide at angle 0) entered through its inner face.
+  const auto [bar_moved, bar_speed] =
+      run(LifterBarsWall(rc, 4, 0.005, 0.005), {rc - 0.005 + kRadius / 3, 0, 0}, {-1, 0, 0});
+  EXPECT_GT(bar_moved, 4 * kRadius / 3) << "not back out of the bar";
+  EXPECT_GT(bar_speed, 0);
   const auto [gone_moved, gone_speed] =
       run(CylinderInsideWall{{0, 0, 0}, {0, 0, 1}, rc, 0}, {rc + 1.5 * kRadius, 0, 0}, {-1, 0, 0});
   EXPECT_EQ(gone_moved, 0);

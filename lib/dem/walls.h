@@ -65,7 +65,7 @@ struct WallContactGeometry {
 // can express (they take the overlap as radius - |centre - point|). Without it the far side's
 // closest point flips the normal outwards, and the particle is expelled; beyond one radius the
 // overlap turns negative and a Hertz law's square root is NaN. A centre more than a radius
-// beyond has left (no contact).
+// beyond has left (no contact). Lifter bars push an entered centre out the same way.
 inline Vec3 crossed_contact_point(Vec3 x, Vec3 outward, double radius) {
   return x + (1e-6 * radius) * outward;
 }
@@ -82,7 +82,7 @@ struct PlaneWall {
     const Vec3 foot = x - d * normal;
     if (disk_radius > 0.0 && norm2(foot - point) > disk_radius * disk_radius) return std::nullopt;
     if (d <= 0.0) {
-      return WallContactGeometry{crossed_contact_point(x, -1.0 * normal, radius), radius};
+      return WallContactGeometry{crossed_contact_point(x, -normal, radius), radius};
     }
     return WallContactGeometry{foot, radius};
   }
@@ -165,11 +165,12 @@ struct LifterBarsWall {
       return Vec3{c * pu - s * pv, s * pu + c * pv, x.z};
     };
     if (g2 > 0.0) return WallContactGeometry{to_body(u0 + cu, cv), r};
-    // Inside: a virtual contact point a hair behind the centre along the nearest face normal.
+    // Inside: pushed out through the nearest face (normal (nu, nv) in the bar frame).
     const bool radial = hu - std::abs(du) <= hv - std::abs(v);
     const double nu = radial ? (du >= 0 ? 1.0 : -1.0) : 0.0;
     const double nv = radial ? 0.0 : (v >= 0 ? 1.0 : -1.0);
-    return WallContactGeometry{to_body(u - 1e-6 * r * nu, v - 1e-6 * r * nv), r};
+    const Vec3 into_bar{-(c * nu - s * nv), -(s * nu + c * nv), 0.0};
+    return WallContactGeometry{crossed_contact_point(x, into_bar, r), r};
   }
 };
 
