@@ -19,7 +19,7 @@ target_compile_options(clinker_dem PRIVATE -fno-math-errno -fno-trapping-math -f
 
 clinker_add_gtest(clinker_dem_test
   SOURCES contact_test.cc physics_test.cc threads_test.cc memory_test.cc checkpoint_test.cc
-    pair_law_test.cc batch_kernel_test.cc
+    pair_law_test.cc batch_kernel_test.cc adhesion_test.cc
   LIBS clinker::dem
   LABELS unit)
 

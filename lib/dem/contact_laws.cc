@@ -13,13 +13,14 @@ const std::vector<ContactLawInfo>& contact_law_registry() {
        "LAMMPS pair_style gran/hertz/history (Brilliantov et al., Phys. Rev. E 53, 5382, 1996; "
        "Silbert et al., Phys. Rev. E 64, 051302, 2001)"},
       {HertzMindlin::kName, LawId::kHertzMindlin, "hertz",
-       "E*, G* (Pa), friction, gamma_n, gamma_t (N s/m) or restitution, rolling friction",
+       "E*, G* (Pa), friction, gamma_n, gamma_t (N s/m) or restitution, rolling friction, "
+       "work of adhesion (J/m^2)",
        HertzMindlin::kRolling,
        "Hertz 1882; Mindlin, J. Appl. Mech. 16, 259 (1949); Cundall & Strack, Geotechnique 29, "
        "47 (1979); Tsuji, Tanaka & Ishida, Powder Technol. 71, 239 (1992)"},
       {LinearSpringDashpot::kName, LawId::kLinear, "",
-       "kn, kt (N/m), restitution, friction, rolling friction", LinearSpringDashpot::kRolling,
-       "Cundall & Strack, Geotechnique 29, 47 (1979)"},
+       "kn, kt (N/m), restitution, friction, rolling friction, work of adhesion (J/m^2)",
+       LinearSpringDashpot::kRolling, "Cundall & Strack, Geotechnique 29, 47 (1979)"},
   };
   return registry;
 }

@@ -86,6 +86,21 @@ inline Vec3 rolling_torque(double mu_r, double r_eff, double m_eff, double fn, V
   return (-std::min(mu_r * r_eff * std::fabs(fn), stop) / w) * w_rel;
 }
 
+// Adhesion, in the form of Derjaguin, Muller & Toporov (J. Colloid Interface Sci. 53, 314,
+// 1975; "DMT"): while two surfaces touch (δ > 0) they attract with the DMT pull-off force
+// 2π W R*, W the work of adhesion (J/m², the energy per area that separating them takes: the
+// paper's agglomeration energy of rejoined clinker faces). A constant force is conservative,
+// so the laws book its work as elastic energy, -f_a δ, not as dissipation, and the Coulomb and
+// rolling limits take the contact's own compressive force (elastic plus damper, without f_a):
+// an adhesive contact at zero net load still has friction, as DMT's contact area has. Its
+// pull-off is the DMT value, 4/3 of JKR's 1.5 π W R* (Johnson, Kendall & Roberts, Proc. R. Soc.
+// A 324, 301, 1971), whose hysteresis a constant force does not have: a pair that touches
+// separates at δ = 0 as without adhesion, so adhesion holds particles against steady pulls
+// (a turning ball's centripetal pull), not against impacts. Our choice, for its one parameter.
+inline double adhesion_force(double work_of_adhesion, double r_eff) {
+  return 2.0 * M_PI * work_of_adhesion * r_eff;
+}
+
 // Lever arms of a law: the distance from each centre to the point where the force acts.
 enum class Arms {
   kRadius,        // a_i = R_i (LAMMPS). Total angular momentum then changes by O(δ/R) |f_t| r.
@@ -230,7 +245,7 @@ struct LammpsHertzHistory {
 // EDEM/LIGGGHTS): c = 2 sqrt(5/6) β sqrt(S m_eff), β = -ln e / sqrt(ln² e + π²),
 // S_n = 2 E* sqrt(r_eff δ), S_t = 8 G* sqrt(r_eff δ). The restitution this gives is not exactly
 // e for Hertz (the test integrates the law's own ODE). The normal force is clipped at zero
-// (no adhesion) unless allow_tensile.
+// unless allow_tensile; adhesion (work_of_adhesion > 0, adhesion_force) then pulls on top.
 // References: Hertz 1882; Mindlin 1949; Mindlin & Deresiewicz 1953; Cundall & Strack 1979;
 // Johnson, Contact Mechanics (1985), ch. 4 and 7; Tsuji, Tanaka & Ishida 1992.
 struct HertzMindlin {
@@ -245,6 +260,7 @@ struct HertzMindlin {
     double beta = 0;  // -ln e / sqrt(ln² e + π²); > 0 selects restitution damping
     bool allow_tensile = false;
     double rolling_friction = 0;  // μ_r (dimensionless), see rolling_torque
+    double work_of_adhesion = 0;  // W (J/m²), see adhesion_force
   };
 
   template <bool kEnergy = true>
@@ -272,9 +288,10 @@ struct HertzMindlin {
     Vec3 fs = -kt * shear - ct * vt;
     ContactForce out;
     coulomb_limit(shear, fs, vt, kt, ct, p.friction * std::fabs(fn));
-    out.force = fn * n + fs;
+    const double f_adhesion = adhesion_force(p.work_of_adhesion, k.r_eff);
+    out.force = (fn - f_adhesion) * n + fs;
     out.tor = cross(n, fs);
-    out.normal_force = fn;
+    out.normal_force = fn - f_adhesion;
     out.rolling = rolling_torque(p.rolling_friction, k.r_eff, k.m_eff, fn, k.w_rel, dt);
     if constexpr (kEnergy) {
       out.normal_dissipated = -(fn - kn * k.overlap) * vn * dt;
@@ -303,7 +320,8 @@ struct HertzMindlin {
           tangential_step_dissipation(fs_before, fs, vt, dt, 0.5 * kt_before * norm2(shear_before),
                                       0.5 * kt * norm2(shear)) -
           dot(out.rolling, k.w_rel) * dt;
-      out.elastic_energy = 0.4 * kn * k.overlap * k.overlap + 0.5 * kt * norm2(shear);
+      out.elastic_energy =
+          0.4 * kn * k.overlap * k.overlap + 0.5 * kt * norm2(shear) - f_adhesion * k.overlap;
     }
     return out;
   }
@@ -315,6 +333,7 @@ struct HertzMindlin {
 //   f_t = -k_t ξ - c_t v_t, c_t = 2 ζ_t sqrt(k_t m_eff), |f_t| ≤ μ |f_n|.
 // With allow_tensile the law may pull near the end of a contact and the restitution is exactly
 // e = exp(-π ζ / sqrt(1 - ζ²)) for the contact-end criterion δ = 0; without it f_n is clipped at 0.
+// Adhesion (work_of_adhesion > 0, adhesion_force) pulls on top of the clipped force.
 struct LinearSpringDashpot {
   static constexpr std::string_view kName = "linear";
   static constexpr Arms kArms = Arms::kContactPoint;
@@ -325,6 +344,7 @@ struct LinearSpringDashpot {
     double friction = 0;
     bool allow_tensile = false;
     double rolling_friction = 0;  // μ_r, see rolling_torque
+    double work_of_adhesion = 0;  // W (J/m²), see adhesion_force
   };
 
   template <bool kEnergy = true>
@@ -345,9 +365,10 @@ struct LinearSpringDashpot {
     Vec3 fs = -p.kt * shear - ct * vt;
     ContactForce out;
     coulomb_limit(shear, fs, vt, p.kt, ct, p.friction * std::fabs(fn));
-    out.force = fn * n + fs;
+    const double f_adhesion = adhesion_force(p.work_of_adhesion, k.r_eff);
+    out.force = (fn - f_adhesion) * n + fs;
     out.tor = cross(n, fs);
-    out.normal_force = fn;
+    out.normal_force = fn - f_adhesion;
     out.rolling = rolling_torque(p.rolling_friction, k.r_eff, k.m_eff, fn, k.w_rel, dt);
     if constexpr (kEnergy) {
       out.normal_dissipated = -(fn - p.kn * k.overlap) * vn * dt;
@@ -368,7 +389,7 @@ struct LinearSpringDashpot {
       }
       out.shear_dissipated = tangential_step_dissipation(fs_before, fs, vt, dt, 0.0, 0.0) -
                              dot(out.rolling, k.w_rel) * dt;
-      out.elastic_energy = 0.5 * p.kn * k.overlap * k.overlap;
+      out.elastic_energy = (0.5 * p.kn * k.overlap - f_adhesion) * k.overlap;
     }
     return out;
   }

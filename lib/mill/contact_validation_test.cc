@@ -485,41 +485,59 @@ TEST(MillContacts, WallFrictionIsTheLinersOwnWhenGiven) {
   EXPECT_THROW(config_of(drum + "[contact]\nfriction_wall = -0.1\n"), ConfigError);
 }
 
-// contact.rolling_friction_clinker: every pair with clinker (ball-clinker, clinker-clinker and
-// clinker-wall, the walls being steel) resists rolling with that μ_r, in either law, steel pairs
-// not at all; without the key no pair does and the resolved config does not name it. (The torque
-// itself is the engine's, tested against -(5/7) μ_r g: Friction.RollingResistance... in lib/dem.)
-TEST(MillContacts, RollingFrictionIsClinkersWhenGiven) {
+// contact.rolling_friction_clinker and contact.work_of_adhesion_clinker: every pair with clinker
+// (ball-clinker, clinker-clinker and clinker-wall, the walls being steel) has that μ_r or W, in
+// either law, steel pairs none; without the key no pair has it and the resolved config does not
+// name it. (The rolling torque and the adhesion are the engine's, tested against -(5/7) μ_r g,
+// Friction.RollingResistance..., and DMT's pull-off, Adhesion.*, in lib/dem.)
+TEST(MillContacts, RollingFrictionAndAdhesionAreClinkersWhenGiven) {
+  using Linear = dem::LinearSpringDashpot::Params;
+  using Hertz = dem::HertzMindlin::Params;
+  struct Key {
+    std::string name, value;
+    double si;
+    double (*linear)(const Linear&);
+    double (*hertz)(const Hertz&);
+  };
+  const Key keys[] = {
+      {"rolling_friction_clinker", "0.2", 0.2, [](const Linear& p) { return p.rolling_friction; },
+       [](const Hertz& p) { return p.rolling_friction; }},
+      {"work_of_adhesion_clinker", "\"240 mJ/m^2\"", 0.24,
+       [](const Linear& p) { return p.work_of_adhesion; },
+       [](const Hertz& p) { return p.work_of_adhesion; }},
+  };
   const std::string p6 = "[mill]\nkind = \"planetary\"\n[clinker]\nenabled = true\n";
-  {
-    const Resolved r = resolve(p6);
-    EXPECT_EQ(r.toml.find("rolling_friction"), std::string::npos);
-    const auto t = linear_table(r.config.contact);
-    for (int a = 0; a < 2; ++a) {
-      for (int b = 0; b < 2; ++b) EXPECT_EQ(t.at(a, b).rolling_friction, 0.0) << a << b;
+  for (const Key& k : keys) {
+    SCOPED_TRACE(k.name);
+    {
+      const Resolved r = resolve(p6);
+      EXPECT_EQ(r.toml.find(k.name), std::string::npos);
+      const auto t = linear_table(r.config.contact);
+      for (int a = 0; a < 2; ++a) {
+        for (int b = 0; b < 2; ++b) EXPECT_EQ(k.linear(t.at(a, b)), 0.0) << a << b;
+      }
     }
-  }
-  const Resolved r = resolve(p6 + "[contact]\nrolling_friction_clinker = 0.2\n");
-  EXPECT_NE(r.toml.find("rolling_friction_clinker"), std::string::npos);
-  const auto linear = linear_table(r.config.contact);
-  const auto hertz = std::get<dem::LawTable<dem::HertzMindlin>>(hertz_table(r.config.contact));
-  EXPECT_EQ(linear.at(0, 0).rolling_friction, 0.0);
-  EXPECT_EQ(hertz.at(0, 0).rolling_friction, 0.0);
-  for (const auto& [a, b] : {std::pair{0, 1}, {1, 0}, {1, 1}}) {
-    EXPECT_DOUBLE_EQ(linear.at(a, b).rolling_friction, 0.2) << a << b;
-    EXPECT_DOUBLE_EQ(hertz.at(a, b).rolling_friction, 0.2) << a << b;
-  }
-  // The liner as a third material (friction_wall): clinker-wall keeps μ_r, ball-wall has none.
-  const auto walled = linear_table(
-      config_of(p6 + "[contact]\nrolling_friction_clinker = 0.2\nfriction_wall = 0.4\n").contact);
-  EXPECT_DOUBLE_EQ(walled.at(1, 2).rolling_friction, 0.2);
-  EXPECT_EQ(walled.at(0, 2).rolling_friction, 0.0);
-  try {
-    config_of(p6 + "[contact]\nrolling_friction_clinker = -0.1\n");
-    ADD_FAILURE() << "a negative rolling friction was accepted";
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("rolling_friction_clinker"), std::string::npos)
-        << e.what();
+    const std::string given = p6 + "[contact]\n" + k.name + " = " + k.value + "\n";
+    const Resolved r = resolve(given);
+    EXPECT_NE(r.toml.find(k.name), std::string::npos);
+    const auto linear = linear_table(r.config.contact);
+    const auto hertz = std::get<dem::LawTable<dem::HertzMindlin>>(hertz_table(r.config.contact));
+    EXPECT_EQ(k.linear(linear.at(0, 0)), 0.0);
+    EXPECT_EQ(k.hertz(hertz.at(0, 0)), 0.0);
+    for (const auto& [a, b] : {std::pair{0, 1}, {1, 0}, {1, 1}}) {
+      EXPECT_DOUBLE_EQ(k.linear(linear.at(a, b)), k.si) << a << b;
+      EXPECT_DOUBLE_EQ(k.hertz(hertz.at(a, b)), k.si) << a << b;
+    }
+    // The liner as a third material (friction_wall): clinker-wall keeps it, ball-wall has none.
+    const auto walled = linear_table(config_of(given + "friction_wall = 0.4\n").contact);
+    EXPECT_DOUBLE_EQ(k.linear(walled.at(1, 2)), k.si);
+    EXPECT_EQ(k.linear(walled.at(0, 2)), 0.0);
+    try {
+      config_of(p6 + "[contact]\n" + k.name + " = -0.1\n");
+      ADD_FAILURE() << "a negative value was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(k.name), std::string::npos) << e.what();
+    }
   }
 }
 

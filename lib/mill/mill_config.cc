@@ -220,6 +220,12 @@ ContactParameters read_contact(const Section& s) {
   // angular shape of crushed clinker on spheres; read only when given, as friction_wall.
   c.rolling_friction_clinker =
       s.optional_quantity("rolling_friction_clinker", "", Range::non_negative());
+  // DMT adhesion of clinker's contacts (optional, as rolling_friction_clinker). The paper's
+  // agglomeration energy of hydroxylated C3S faces, 240 mJ/m² (Table A1,
+  // data/materials/clinker_phases.toml), is the value for atomically flat faces in full
+  // contact; rough particles touch on asperities, so real clinker adheres far less.
+  c.work_of_adhesion_clinker =
+      s.optional_quantity("work_of_adhesion_clinker", "J/m^2", Range::non_negative());
   // k_t / k_n = 2/7 makes the tangential and normal oscillation periods of a sphere match
   // (Schäfer, Dippel & Wolf, J. Phys. I France 6 (1996) 5).
   c.tangential_ratio = s.quantity("tangential_ratio", "", Range::positive(), 2.0 / 7.0);

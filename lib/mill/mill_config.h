@@ -88,6 +88,11 @@ struct ContactParameters {
   // a rolling torque is DEM's usual stand-in for the shape of a sphere's particle. Absent, no
   // contact resists rolling, as before.
   std::optional<double> rolling_friction_clinker;
+  // Work of adhesion W (J/m²) of every contact with clinker (ball-clinker, clinker-clinker,
+  // clinker-wall) when contact.work_of_adhesion_clinker is given: touching surfaces attract with
+  // DMT's 2π W R* (lib/dem/contact_laws.h, adhesion_force), so clinker can coat the balls.
+  // Absent, no contact adheres, as before.
+  std::optional<double> work_of_adhesion_clinker;
   double tangential_ratio = 0;  // k_t / k_n
 };
 

@@ -384,9 +384,16 @@ double pair_rolling_friction(const ContactParameters& c, int a, int b) {
   return (a == 1 || b == 1) ? c.rolling_friction_clinker.value_or(0.0) : 0.0;
 }
 
+// Work of adhesion of a pair: contact.work_of_adhesion_clinker when clinker is one of the two,
+// else none (steel on steel does not stick).
+double pair_work_of_adhesion(const ContactParameters& c, int a, int b) {
+  return (a == 1 || b == 1) ? c.work_of_adhesion_clinker.value_or(0.0) : 0.0;
+}
+
 // Linear spring-dashpot pair of steel (0), clinker (1) or the liner (2, steel): the pair stiffness
 // is the harmonic mean of the two materials' (so like pairs get their own value), restitution the
-// lower of the two, friction pair_friction, rolling resistance pair_rolling_friction.
+// lower of the two, friction pair_friction, rolling resistance pair_rolling_friction, adhesion
+// pair_work_of_adhesion.
 dem::LinearSpringDashpot::Params linear_pair(const ContactParameters& c, int a, int b) {
   const double k[2] = {c.ball_stiffness, c.clinker_stiffness};
   const double e[2] = {c.restitution_ball, c.restitution_clinker};
@@ -400,13 +407,14 @@ dem::LinearSpringDashpot::Params linear_pair(const ContactParameters& c, int a, 
   p.zeta_t = p.zeta_n;
   p.friction = pair_friction(c, a, b);
   p.rolling_friction = pair_rolling_friction(c, a, b);
+  p.work_of_adhesion = pair_work_of_adhesion(c, a, b);
   return p;
 }
 
 // Hertz-Mindlin pair of steel (0), clinker (1) or the liner (2, steel): E* and G* of the two
 // materials' elastic constants (contact_laws.h), restitution damping (Tsuji's, through β) from
 // the lower of the two restitutions, friction pair_friction, rolling resistance
-// pair_rolling_friction, as in the linear table.
+// pair_rolling_friction and adhesion pair_work_of_adhesion, as in the linear table.
 dem::HertzMindlin::Params hertz_pair(const ContactParameters& c, int a, int b) {
   const double E[2] = {c.youngs_modulus_ball, c.youngs_modulus_clinker};
   const double nu = c.poisson_ratio;
@@ -420,6 +428,7 @@ dem::HertzMindlin::Params hertz_pair(const ContactParameters& c, int a, int b) {
   p.beta = -le / std::sqrt(le * le + kPi * kPi);
   p.friction = pair_friction(c, a, b);
   p.rolling_friction = pair_rolling_friction(c, a, b);
+  p.work_of_adhesion = pair_work_of_adhesion(c, a, b);
   return p;
 }
 
