@@ -68,12 +68,9 @@ double Particles::kinetic_energy() const {
 }
 
 std::vector<std::size_t> Particles::non_finite() const {
-  const auto finite = [](const Vec3& v) {
-    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
-  };
   std::vector<std::size_t> bad;
   for (std::size_t i = 0; i < size(); ++i) {
-    if (!finite(position[i]) || !finite(velocity[i]) || !finite(angular_velocity[i])) {
+    if (!is_finite(position[i]) || !is_finite(velocity[i]) || !is_finite(angular_velocity[i])) {
       bad.push_back(i);
     }
   }

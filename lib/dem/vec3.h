@@ -38,6 +38,9 @@ inline Vec3 cross(Vec3 a, Vec3 b) {
 inline double norm2(Vec3 a) { return dot(a, a); }
 inline double norm(Vec3 a) { return std::sqrt(dot(a, a)); }
 inline Vec3 normalized(Vec3 a) { return (1.0 / norm(a)) * a; }
+inline bool is_finite(Vec3 a) {
+  return std::isfinite(a.x) && std::isfinite(a.y) && std::isfinite(a.z);
+}
 
 struct Quat {
   double w = 1, x = 0, y = 0, z = 0;

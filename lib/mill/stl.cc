@@ -40,7 +40,7 @@ class Welder {
 void add_facet(Welder& w, const std::filesystem::path& path, std::size_t facet,
                const std::array<Vec3, 3>& v, double scale) {
   for (const Vec3& p : v) {
-    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) {
+    if (!dem::is_finite(p)) {
       fail(path, fmt::format("facet {}: a vertex coordinate is not a finite number", facet + 1));
     }
   }
