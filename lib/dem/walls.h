@@ -16,6 +16,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <string>
 #include <variant>
@@ -118,20 +119,36 @@ struct CylinderInsideWall {
 // `width`, evenly spaced on the inside of a shell of `radius` about the body z axis, running the
 // whole axial length. A particle can touch one bar at a time (the bars are further apart than a
 // ball), so the test rotates it into the frame of the nearest bar and finds the closest point of
-// that bar's box: one wall for all bars, one box test per particle. Edges and corners take the
-// plane's effective radius. A centre that has entered a bar (it should not, with a stable time
-// step) is pushed out through the nearest face.
+// that bar's cross-section: one wall for all bars, one test per particle. Edges and corners take
+// the plane's effective radius. A centre that has entered a bar (it should not, with a stable
+// time step) is pushed out through the nearest face.
+//
+// `face_angle` α: the angle of both side faces from the radial line through the bar's middle
+// (0: a rectangular bar, the box test; the convention of lifter wear studies, e.g. Yahyaei &
+// Banisi, Minerals Eng. 23, 1213, 2010, where a new lifter's 14° face wears to 47°). The bar is
+// then a symmetric trapezoid, `width` wide at its top (radius - height from the axis) and
+// width + 2 height tan α at the shell. By the bars' mirror symmetry about the radial line halfway
+// between two of them, the nearest bar by angle is also the nearest by distance.
 struct LifterBarsWall {
   double radius = 0;
   int count = 0;
   double height = 0, width = 0;
+  double face_angle = 0;              // rad, in [0, π/2)
+  double face_sin = 0, face_cos = 1;  // of face_angle, filled by the constructor
   // cos and sin of the bars' angles k × pitch, k = -count/2 .. count/2 (the nearest bar of an
   // angle in [-π, π]), filled by the constructor: the same values std::cos/std::sin give the
   // contact test at that angle, looked up instead of computed for every particle near the shell.
   std::vector<double> bar_cos, bar_sin;
   LifterBarsWall() = default;
-  LifterBarsWall(double radius_, int count_, double height_, double width_)
-      : radius(radius_), count(count_), height(height_), width(width_) {
+  LifterBarsWall(double radius_, int count_, double height_, double width_,
+                 double face_angle_ = 0.0)
+      : radius(radius_),
+        count(count_),
+        height(height_),
+        width(width_),
+        face_angle(face_angle_),
+        face_sin(std::sin(face_angle_)),
+        face_cos(std::cos(face_angle_)) {
     const double pitch = 2.0 * M_PI / count;
     for (int k = -count / 2 - 1; k <= count / 2 + 1; ++k) {
       bar_cos.push_back(std::cos(pitch * double(k)));
@@ -155,6 +172,7 @@ struct LifterBarsWall {
     }
     // Bar frame: u radial, v tangential; the bar spans u in [radius - height, radius].
     const double u = c * x.x + s * x.y, v = -s * x.x + c * x.y;
+    if (face_angle != 0.0) return trapezoid_contact(x, r, c, s, u, v);
     const double u0 = radius - 0.5 * height, hu = 0.5 * height, hv = 0.5 * width;
     const double du = u - u0;
     const double cu = std::clamp(du, -hu, hu), cv = std::clamp(v, -hv, hv);
@@ -169,6 +187,54 @@ struct LifterBarsWall {
     const bool radial = hu - std::abs(du) <= hv - std::abs(v);
     const double nu = radial ? (du >= 0 ? 1.0 : -1.0) : 0.0;
     const double nv = radial ? 0.0 : (v >= 0 ? 1.0 : -1.0);
+    const Vec3 into_bar{-(c * nu - s * nv), -(s * nu + c * nv), 0.0};
+    return WallContactGeometry{crossed_contact_point(x, into_bar, r), r};
+  }
+
+ private:
+  // The contact with a bar of face angle α ≠ 0, in the bar frame (u, v) of the bar at (c, s).
+  // Folded onto v ≥ 0 (the bar is symmetric), the cross-section's boundary there is the top
+  // (u = t, 0 ≤ v ≤ w/2), the face from (t, w/2) to (radius, w/2 + h tan α), and the base
+  // (u = radius); the closest point is on the nearest of the three.
+  std::optional<WallContactGeometry> trapezoid_contact(Vec3 x, double r, double c, double s,
+                                                       double u, double v) const {
+    const double t = radius - height, hw = 0.5 * width;
+    const bool filled = face_sin != 0.0;  // else built without the constructor
+    const double sn = filled ? face_sin : std::sin(face_angle);
+    const double cs = filled ? face_cos : std::cos(face_angle);
+    const double sign = v >= 0.0 ? 1.0 : -1.0, av = std::abs(v);
+    auto to_body = [&](double pu, double pv) {
+      pv *= sign;
+      return Vec3{c * pu - s * pv, s * pu + c * pv, x.z};
+    };
+    // Along the face, from its top corner: the coordinate ℓ in [0, L] and the signed distance
+    // d (> 0 outside) along the outward normal (-sin α, cos α).
+    const double L = height / cs;
+    const double l = (u - t) * cs + (av - hw) * sn;
+    const double d = -(u - t) * sn + (av - hw) * cs;
+    const bool inside = u >= t && u <= radius && d <= 0.0;
+    if (!inside) {
+      double best = std::numeric_limits<double>::infinity(), pu = 0, pv = 0;
+      auto consider = [&](double qu, double qv) {
+        const double g2 = (u - qu) * (u - qu) + (av - qv) * (av - qv);
+        if (g2 < best) best = g2, pu = qu, pv = qv;
+      };
+      consider(t, std::clamp(av, 0.0, hw));  // top
+      const double lc = std::clamp(l, 0.0, L);
+      consider(t + lc * cs, hw + lc * sn);                           // face
+      consider(radius, std::clamp(av, 0.0, hw + height * sn / cs));  // base
+      if (best >= r * r) return std::nullopt;
+      return WallContactGeometry{to_body(pu, pv), r};
+    }
+    // Inside: pushed out through the nearest of top, face and base.
+    const double to_top = u - t, to_face = -d, to_base = radius - u;
+    double nu = -1.0, nv = 0.0;  // top: towards the axis
+    if (to_face < to_top && to_face <= to_base) {
+      nu = -sn, nv = cs;
+    } else if (to_base < to_top) {
+      nu = 1.0, nv = 0.0;
+    }
+    nv *= sign;
     const Vec3 into_bar{-(c * nu - s * nv), -(s * nu + c * nv), 0.0};
     return WallContactGeometry{crossed_contact_point(x, into_bar, r), r};
   }

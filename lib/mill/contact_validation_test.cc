@@ -450,6 +450,41 @@ double sliding_loss(const dem::ContactModel& model, int wall, double v_n, double
 // above 3.5 μ (1 + e) v_n, so it never sticks) loses μ (1 + e) v_n of tangential speed: with the
 // wall's μ on a wall of material 2, the ball-ball μ on a steel one (within 2 %: the tangential
 // spring builds up over the first steps).
+// mill.lifter_face_angle: absent, the resolved config does not name it and the bars are
+// rectangular; given, the lifter wall has it; refused with another liner, above 60°, and where
+// the widened feet would overlap, each naming the key.
+TEST(MillGeometry, LifterFaceAngleIsReadCheckedAndBuilt) {
+  const std::string drum =
+      kSmallDrum + "lifters = 6\nlifter_height = \"10 mm\"\nlifter_width = \"10 mm\"\n";
+  auto lifter_angle = [](const MillConfig& c) {
+    const MillModel m = build_mill(c);
+    for (const auto& w : m.simulation->walls()) {
+      if (const auto* b = std::get_if<dem::LifterBarsWall>(&w.geometry)) return b->face_angle;
+    }
+    return -1.0;
+  };
+  const Resolved plain = resolve(drum + kSmallDrumBalls);
+  EXPECT_EQ(plain.toml.find("lifter_face_angle"), std::string::npos);
+  EXPECT_EQ(lifter_angle(plain.config), 0.0);
+  const Resolved angled = resolve(drum + "lifter_face_angle = \"20 deg\"\n" + kSmallDrumBalls);
+  EXPECT_NE(angled.toml.find("lifter_face_angle"), std::string::npos);
+  EXPECT_NEAR(lifter_angle(angled.config), 20.0 * std::numbers::pi / 180.0, 1e-15);
+  for (const std::string& bad :
+       {kSmallDrum + "liner = \"smooth\"\nlifter_face_angle = \"20 deg\"\n",
+        drum + "lifter_face_angle = \"70 deg\"\n",
+        kSmallDrum + "lifters = 30\nlifter_height = \"30 mm\"\nlifter_width = \"30 mm\"\n"
+                     "lifter_face_angle = \"40 deg\"\n"}) {
+    const std::string message = config_message(bad + kSmallDrumBalls);
+    EXPECT_NE(message.find("lifter_face_angle"), std::string::npos) << message;
+  }
+  EXPECT_NE(config_message(kSmallDrum +
+                           "lifters = 30\nlifter_height = \"30 mm\"\nlifter_width = \"30 mm\"\n"
+                           "lifter_face_angle = \"40 deg\"\n" +
+                           kSmallDrumBalls)
+                .find("overlap at the shell"),
+            std::string::npos);
+}
+
 TEST(MillContacts, WallFrictionIsTheLinersOwnWhenGiven) {
   const std::string drum = kSmallDrum +
                            "lifters = 6\nlifter_height = \"10 mm\"\nlifter_width = \"10 mm\"\n" +

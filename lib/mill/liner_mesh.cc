@@ -77,6 +77,16 @@ TriangleMesh classifying_liner_mesh(const DrumGeometry& g, int facets) {
 
 }  // namespace
 
+LifterFoot lifter_foot(double R, double height, double width, double face_angle) {
+  // The face v = hw + (u - t) T (t = R - height, T = tan α) meets u² + v² = R² at the larger
+  // root of (1 + T²) u² + 2 a T u + a² - R² = 0, a = hw - t T.
+  const double hw = 0.5 * width, t = R - height, T = std::tan(face_angle);
+  if (T == 0.0) return {std::sqrt(R * R - hw * hw), hw};
+  const double a = hw - t * T, A = 1 + T * T;
+  const double u = (-a * T + std::sqrt(a * a * T * T - A * (a * a - R * R))) / A;
+  return {u, hw + (u - t) * T};
+}
+
 TriangleMesh drum_liner_mesh(const DrumGeometry& g, int arc_facets) {
   CLINKER_CHECK(arc_facets >= 1);
   const double R = 0.5 * g.diameter;
@@ -94,20 +104,20 @@ TriangleMesh drum_liner_mesh(const DrumGeometry& g, int arc_facets) {
     throw ConfigError("mill liner-stl: lifter_height and lifter_width must be in (0, radius)");
   }
   const double pitch = 2 * std::numbers::pi / g.lifters;
-  const double half_angle = std::asin(hw / R);  // where a bar's side meets the shell
+  const LifterFoot foot = lifter_foot(R, h, g.lifter_width, g.lifter_face_angle.value_or(0.0));
+  const double half_angle = std::atan2(foot.v, foot.u);  // where a bar's side meets the shell
   if (2 * half_angle >= pitch) {
     throw ConfigError("mill liner-stl: the lifter bars overlap (lifters × width too large)");
   }
-  const double u_foot = std::sqrt(R * R - hw * hw);  // radial coordinate of that point
   std::vector<Point2> polygon;
   for (int k = 0; k < g.lifters; ++k) {
     const double phi = pitch * k, c = std::cos(phi), s = std::sin(phi);
     auto at = [&](double u, double v) { return Point2{c * u - s * v, s * u + c * v}; };
     // Bar k (counter-clockwise): trailing side foot, top corners, leading side foot.
-    polygon.push_back(at(u_foot, -hw));
+    polygon.push_back(at(foot.u, -foot.v));
     polygon.push_back(at(R - h, -hw));
     polygon.push_back(at(R - h, hw));
-    polygon.push_back(at(u_foot, hw));
+    polygon.push_back(at(foot.u, foot.v));
     // Shell arc to the next bar's trailing foot (exclusive).
     const double a0 = phi + half_angle, a1 = phi + pitch - half_angle;
     for (int f = 1; f < arc_facets; ++f) {

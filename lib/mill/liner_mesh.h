@@ -24,11 +24,19 @@ TriangleMesh cylinder_liner_mesh(double radius, double length, int facets);
 // lying in the next plate's trough like a low lifter. Returns r(φ) for any φ (periodic).
 double classifying_liner_radius(const DrumGeometry& drum, double phi);
 
+// Where a lifter bar's side face meets the shell of radius R, in the bar's frame (u radial, v
+// tangential, v ≥ 0): the face runs from the top corner (R - height, width / 2) outwards at
+// `face_angle` from the radial direction (0: a rectangular bar).
+struct LifterFoot {
+  double u = 0, v = 0;
+};
+LifterFoot lifter_foot(double R, double height, double width, double face_angle);
+
 // The drum's liner as configured: liner = "smooth" (a cylinder of `arc_facets` × 24 chords),
-// "lifting" (the shell with `lifters` rectangular bars of lifter_height × lifter_width, as
-// LifterBarsWall in lib/dem/walls.h, each shell arc between bars cut into `arc_facets` chords) or
-// "classifying" (each plate's spiral cut into `arc_facets` chords with their vertices on
-// classifying_liner_radius, plus its step face).
+// "lifting" (the shell with `lifters` bars of lifter_height × lifter_width, rectangular or with
+// lifter_face_angle, as LifterBarsWall in lib/dem/walls.h, each shell arc between bars cut into
+// `arc_facets` chords) or "classifying" (each plate's spiral cut into `arc_facets` chords with
+// their vertices on classifying_liner_radius, plus its step face).
 TriangleMesh drum_liner_mesh(const DrumGeometry& drum, int arc_facets);
 
 }  // namespace clinker::mill

@@ -11,6 +11,7 @@
 #include "core/units.h"
 #include "dem/contact_laws.h"
 #include "dem/restitution.h"
+#include "mill/liner_mesh.h"
 #include "mill/power_correlation.h"
 
 namespace clinker::mill {
@@ -19,7 +20,8 @@ namespace {
 using config::Range;
 using config::Section;
 
-constexpr double kRpm = 2.0 * std::numbers::pi / 60.0;
+constexpr double kPi = std::numbers::pi;
+constexpr double kRpm = 2.0 * kPi / 60.0;
 
 PlanetaryGeometry read_planetary(const Section& s) {
   static constexpr std::string_view kPresets[] = {"maker", "paper_literal"};
@@ -72,6 +74,23 @@ DrumGeometry read_drum(const Section& s, const std::filesystem::path& config_dir
   // (Austin, Klimpel & Luckie, Process Engineering of Size Reduction, 1984, ch. 9).
   g.bed_porosity = s.quantity("bed_porosity", "", Range{0.0, 1.0, false, false}, 0.40);
   if (!lifting && s.contains("lifters")) s.reject("lifters", "only with liner = \"lifting\"");
+  // Side faces inclined from the radial line (lifter wear studies' convention; Yahyaei & Banisi,
+  // Minerals Eng. 23, 1213, 2010: 14° new, 47° worn). Up to 60°: our bound, beyond which a bar
+  // is more a wave than a lifter. Optional, so configs without it resolve as before.
+  g.lifter_face_angle =
+      s.optional_quantity("lifter_face_angle", "deg", Range::between(0.0, kPi / 3.0));
+  if (g.lifter_face_angle) {
+    if (!lifting) s.reject("lifter_face_angle", "only with liner = \"lifting\"");
+    const double R = 0.5 * g.diameter;
+    const LifterFoot foot = lifter_foot(R, g.lifter_height, g.lifter_width, *g.lifter_face_angle);
+    if (g.lifters > 0 && 2.0 * std::atan2(foot.v, foot.u) >= 2.0 * kPi / g.lifters) {
+      s.reject("lifter_face_angle",
+               fmt::format("makes the {} bars overlap at the shell: each spans {:.3g} deg of it "
+                           "at its foot, more than the {:.3g} deg between bar centres",
+                           g.lifters, 2.0 * std::atan2(foot.v, foot.u) * 180.0 / kPi,
+                           360.0 / g.lifters));
+    }
+  }
   if (g.liner == "classifying") {
     // The slice's stand-in for a classifying liner: its cross-section, a stepped shell (docs/
     // mill.md, "Classifying liner"). Plates round the circle: about 13.1 D (D in m) for balls of

@@ -41,7 +41,10 @@ struct DrumGeometry {
   std::string liner_file;                      // stl: the mesh, resolved against the config's dir
   double liner_scale = 1;                      // stl: metres per file length unit
   int lifters = 0;                             // number of lifter bars (lifting)
-  double lifter_height = 0, lifter_width = 0;  // m
+  double lifter_height = 0, lifter_width = 0;  // m; the width at the bar's top
+  // Angle of the bars' side faces from the radial line (rad; 0: rectangular bars). Optional
+  // (mill.lifter_face_angle), so configs without it resolve and hash as before.
+  std::optional<double> lifter_face_angle;
   // classifying: `plates` plates round the shell, each a surface whose radius falls from the
   // shell radius to radius − plate_step across the plate (liner_mesh.h, classifying_liner_radius)
   int plates = 0;

@@ -301,7 +301,8 @@ MillModel build_drum(const MillConfig& c) {
   if (g.lifters > 0) {
     dem::Wall bars;
     bars.name = "lifters";
-    bars.geometry = dem::LifterBarsWall{R, g.lifters, g.lifter_height, g.lifter_width};
+    bars.geometry = dem::LifterBarsWall{R, g.lifters, g.lifter_height, g.lifter_width,
+                                        g.lifter_face_angle.value_or(0.0)};
     bars.motion = shell_motion;
     bars.material = wall_material(c.contact);
     m.simulation->add_wall(std::move(bars));

@@ -318,6 +318,75 @@ TEST(LinerMesh, LiftingProfileHasTheBarsOfTheAnalyticLiner) {
   EXPECT_NEAR(check_drum_liner_mesh(m, g, 0.01), 2.2 - 0.08, 1e-9);
 }
 
+// Bars with a face angle: the analytic wall (LifterBarsWall's trapezoid) and the exported mesh
+// (drum_liner_mesh, its feet from lifter_foot) are two constructions of one liner, so a ball's
+// distance to a bar by the wall's contact point is the distance to the nearest mesh triangle, for
+// centres all round the bars that cannot reach the shell's chords; and a centre driven into a bar
+// near a face is pushed out along that face's normal, (-sin α, ±cos α) in the bar's frame.
+TEST(LinerMesh, LiftersWithAFaceAngleMatchTheirMesh) {
+  DrumGeometry g;
+  g.diameter = 4.4;
+  g.slice_length = 0.3;
+  g.liner = "lifting";
+  g.lifters = 24;
+  g.lifter_height = g.lifter_width = 0.08;
+  const double alpha = 20.0 * std::numbers::pi / 180.0, R = 2.2, r = 0.03;
+  g.lifter_face_angle = alpha;
+  const TriangleMesh m = drum_liner_mesh(g, 8);
+  const dem::LifterBarsWall bars{R, 24, 0.08, 0.08, alpha};
+  const LifterFoot foot = lifter_foot(R, 0.08, 0.08, alpha);
+  // The foot is on the shell and on the face line through the top corner at α.
+  EXPECT_NEAR(std::hypot(foot.u, foot.v), R, 1e-12);
+  EXPECT_NEAR((foot.v - 0.04) / (foot.u - (R - 0.08)), std::tan(alpha), 1e-12);
+  int touching = 0, apart = 0, inside_bars = 0;
+  for (int i = 0; i < 1000; ++i) {
+    // Round bar 1 (at 15°) and half-way to its neighbours, radially from R - 0.16 to just
+    // short of where the shell's chords are within reach.
+    const double phi = (15.0 + 15.0 * (i % 40 - 19.5) / 20.0) * std::numbers::pi / 180.0;
+    const double rho = R - 0.16 + (0.16 - r - 1e-3) * (i / 40) / 24.0;
+    const Vec3 x{rho * std::cos(phi), rho * std::sin(phi), 0.1};
+    double nearest = 1e300;
+    for (const auto& t : m.triangles) {
+      const auto cp =
+          closest_point_on_triangle(x, m.vertices[t[0]], m.vertices[t[1]], m.vertices[t[2]]);
+      nearest = std::min(nearest, dem::norm(cp.point - x));
+    }
+    const auto c = bars.contact(x, r);
+    SCOPED_TRACE(::testing::Message() << "phi " << phi << " rho " << rho);
+    // Inside a bar (in the frame of the nearest, at a multiple of 15°), the wall pushes the
+    // centre out (below) instead of giving the distance.
+    const double bar = std::round(phi / (std::numbers::pi / 12)) * (std::numbers::pi / 12);
+    const double u = rho * std::cos(phi - bar), v = rho * std::sin(phi - bar);
+    if (u >= R - 0.08 && std::abs(v) <= 0.04 + (u - (R - 0.08)) * std::tan(alpha)) {
+      ASSERT_TRUE(c.has_value());
+      EXPECT_LT(dem::norm(c->point - x), 1e-5 * r);
+      ++inside_bars;
+      continue;
+    }
+    if (nearest < r - 1e-9) {
+      ASSERT_TRUE(c.has_value()) << "mesh distance " << nearest;
+      EXPECT_NEAR(dem::norm(c->point - x), nearest, 1e-9);
+      ++touching;
+    } else if (nearest > r + 1e-9) {
+      EXPECT_FALSE(c.has_value()) << "mesh distance " << nearest;
+      ++apart;
+    }
+  }
+  EXPECT_GT(touching, 50);
+  EXPECT_GT(apart, 50);
+  EXPECT_GT(inside_bars, 5);
+  // Just inside the leading face (+v side) of bar 0, half-way up: pushed out along its normal.
+  const double t = R - 0.08, l = 0.04 / std::cos(alpha);
+  const double fu = t + 0.5 * l * std::cos(alpha), fv = 0.04 + 0.5 * l * std::sin(alpha);
+  const Vec3 inside{fu + 1e-3 * std::sin(alpha), fv - 1e-3 * std::cos(alpha), 0.1};
+  const auto c = bars.contact(inside, r);
+  ASSERT_TRUE(c.has_value());
+  const Vec3 out = dem::normalized(inside - c->point);  // the push's direction
+  // (The direction of a 3e-8 m step from a point 2.2 m off the axis: rounding ~1e-8.)
+  EXPECT_NEAR(out.x, -std::sin(alpha), 1e-7);
+  EXPECT_NEAR(out.y, std::cos(alpha), 1e-7);
+}
+
 // Chamber 2's classifying liner as shipped: 58 plates with a 22.5 mm step on the 4.4 m shell.
 DrumGeometry chamber2_classifying() {
   DrumGeometry g;
