@@ -305,13 +305,19 @@ TEST(MeshLiner, DrumChecksTheMesh) {
   }
 }
 
-TEST(LinerMesh, LiftingProfileHasTheBarsOfTheAnalyticLiner) {
+// Chamber 1's lifting liner as shipped: 24 bars of 80 mm x 80 mm on the 4.4 m shell.
+DrumGeometry chamber1_lifting() {
   DrumGeometry g;
   g.diameter = 4.4;
   g.slice_length = 0.3;
   g.liner = "lifting";
   g.lifters = 24;
   g.lifter_height = g.lifter_width = 0.08;
+  return g;
+}
+
+TEST(LinerMesh, LiftingProfileHasTheBarsOfTheAnalyticLiner) {
+  const DrumGeometry g = chamber1_lifting();
   const TriangleMesh m = drum_liner_mesh(g, 8);
   EXPECT_EQ(m.triangles.size(), 2u * 24 * (4 + 7));
   // Every facet faces the charge and the nearest approach is the bars' top face, R − h.
@@ -324,12 +330,7 @@ TEST(LinerMesh, LiftingProfileHasTheBarsOfTheAnalyticLiner) {
 // centres all round the bars that cannot reach the shell's chords; and a centre driven into a bar
 // near a face is pushed out along that face's normal, (-sin α, ±cos α) in the bar's frame.
 TEST(LinerMesh, LiftersWithAFaceAngleMatchTheirMesh) {
-  DrumGeometry g;
-  g.diameter = 4.4;
-  g.slice_length = 0.3;
-  g.liner = "lifting";
-  g.lifters = 24;
-  g.lifter_height = g.lifter_width = 0.08;
+  DrumGeometry g = chamber1_lifting();
   const double alpha = 20.0 * std::numbers::pi / 180.0, R = 2.2, r = 0.03;
   g.lifter_face_angle = alpha;
   const TriangleMesh m = drum_liner_mesh(g, 8);
