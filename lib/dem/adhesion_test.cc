@@ -63,12 +63,22 @@ std::unique_ptr<Simulation> sphere_by_floor(const typename Law::Params& law, dou
   return sim;
 }
 
+// The centre's height after 20,000 steps of a sphere started at rest with overlap `start` under a
+// pull g away from the floor, with the law's adhesion set to `work`.
+template <class Law>
+double height_after(typename Law::Params law, double work, double start, double g) {
+  law.work_of_adhesion = work;
+  auto sim = sphere_by_floor<Law>(law, kRadius - start, 0, g);
+  sim->run(20000);
+  return sim->particles().position[0].z;
+}
+
 // A sphere set down on a plane without gravity comes to rest where its spring balances the pull:
 // δ = f_a / k_n for the linear law, and (4/3) E* sqrt(R) δ^(3/2) = f_a for Hertz.
 TEST(Adhesion, SphereRestsOnAPlaneWhereItsSpringBalancesThePullOff) {
   const double f = pull_off();
   const double linear_overlap = f / kStiffness;
-  const double hertz_overlap = std::pow(f / (4.0 / 3.0 * kEStar * std::sqrt(kRadius)), 2.0 / 3.0);
+  const double hertz_overlap = static_overlap(f);
   // Started touching by a hundredth of the rest overlap, at rest: the pull draws it in, the damper
   // (e = 0.5) stops the oscillation about the rest overlap within some tens of periods.
   auto lin =
@@ -97,23 +107,11 @@ TEST(Adhesion, HoldsASphereAgainstAPullBelowThePullOffForceAndLetsGoAbove) {
       // Started at rest: below the pull-off at the overlap where it will rest (a sphere started
       // deeper would swing out past δ = 0 and leave), above it barely touching.
       const double rest =
-          hertz_contact
-              ? std::pow((1 - share) * f / (4.0 / 3.0 * kEStar * std::sqrt(kRadius)), 2.0 / 3.0)
-              : (1 - share) * f / kStiffness;
+          hertz_contact ? static_overlap((1 - share) * f) : (1 - share) * f / kStiffness;
       const double start = share < 1 ? rest : 0.01 * f / kStiffness;
       auto run = [&](double work) {
-        if (hertz_contact) {
-          HertzMindlin::Params p = hertz_law(0.5);
-          p.work_of_adhesion = work;
-          auto sim = sphere_by_floor<HertzMindlin>(p, kRadius - start, 0, g);
-          sim->run(20000);
-          return sim->particles().position[0].z;
-        }
-        LinearSpringDashpot::Params p = linear_law(0.5);
-        p.work_of_adhesion = work;
-        auto sim = sphere_by_floor<LinearSpringDashpot>(p, kRadius - start, 0, g);
-        sim->run(20000);
-        return sim->particles().position[0].z;
+        return hertz_contact ? height_after<HertzMindlin>(hertz_law(0.5), work, start, g)
+                             : height_after<LinearSpringDashpot>(linear_law(0.5), work, start, g);
       };
       const double z = run(kWork);
       SCOPED_TRACE(::testing::Message() << (hertz_contact ? "hertz" : "linear") << ", pull "

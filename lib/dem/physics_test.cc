@@ -24,11 +24,6 @@ namespace {
 
 using namespace testing;
 
-// Static Hertz overlap of a sphere pressed on a plane by a normal force f.
-double static_overlap(double f) {
-  return std::pow(f / (4.0 / 3.0 * kEStar * std::sqrt(kRadius)), 2.0 / 3.0);
-}
-
 // The friction tests' options: 1 µs steps and a skin of a tenth of the radius, under the
 // given gravity.
 SimulationOptions single_sphere_options(Vec3 gravity) {

@@ -28,6 +28,12 @@ inline HertzMindlin::Params hertz(double friction = 0, double restitution = 1) {
   return p;
 }
 
+// Static Hertz overlap of a sphere of kRadius pressed on a plane (E* = kEStar) by a normal force
+// f: (4/3) E* sqrt(R) δ^(3/2) = f.
+inline double static_overlap(double f) {
+  return std::pow(f / (4.0 / 3.0 * kEStar * std::sqrt(kRadius)), 2.0 / 3.0);
+}
+
 inline Domain open_box(double half = 0.05) {
   Domain d;
   d.lo = {-half, -half, -half};

@@ -452,7 +452,8 @@ double sliding_loss(const dem::ContactModel& model, int wall, double v_n, double
 // spring builds up over the first steps).
 // mill.lifter_face_angle: absent, the resolved config does not name it and the bars are
 // rectangular; given, the lifter wall has it; refused with another liner, above 60°, and where
-// the widened feet would overlap, each naming the key.
+// the widened feet would overlap, each naming the key; rectangular bars that overlap are refused
+// by lifter_width.
 TEST(MillGeometry, LifterFaceAngleIsReadCheckedAndBuilt) {
   const std::string drum =
       kSmallDrum + "lifters = 6\nlifter_height = \"10 mm\"\nlifter_width = \"10 mm\"\n";
@@ -469,20 +470,26 @@ TEST(MillGeometry, LifterFaceAngleIsReadCheckedAndBuilt) {
   const Resolved angled = resolve(drum + "lifter_face_angle = \"20 deg\"\n" + kSmallDrumBalls);
   EXPECT_NE(angled.toml.find("lifter_face_angle"), std::string::npos);
   EXPECT_NEAR(lifter_angle(angled.config), 20.0 * std::numbers::pi / 180.0, 1e-15);
+  // 30 bars of 30 mm on the 0.4 m drum: 0.030 m wide, 0.042 m apart; at 40° their feet are
+  // 0.080 m wide.
+  const std::string crowded =
+      kSmallDrum + "lifters = 30\nlifter_height = \"30 mm\"\nlifter_width = \"30 mm\"\n";
   for (const std::string& bad :
        {kSmallDrum + "liner = \"smooth\"\nlifter_face_angle = \"20 deg\"\n",
-        drum + "lifter_face_angle = \"70 deg\"\n",
-        kSmallDrum + "lifters = 30\nlifter_height = \"30 mm\"\nlifter_width = \"30 mm\"\n"
-                     "lifter_face_angle = \"40 deg\"\n"}) {
+        drum + "lifter_face_angle = \"70 deg\"\n", crowded + "lifter_face_angle = \"40 deg\"\n"}) {
     const std::string message = config_message(bad + kSmallDrumBalls);
     EXPECT_NE(message.find("lifter_face_angle"), std::string::npos) << message;
   }
-  EXPECT_NE(config_message(kSmallDrum +
-                           "lifters = 30\nlifter_height = \"30 mm\"\nlifter_width = \"30 mm\"\n"
-                           "lifter_face_angle = \"40 deg\"\n" +
-                           kSmallDrumBalls)
+  EXPECT_EQ(config_message(crowded + kSmallDrumBalls), "accepted");
+  EXPECT_NE(config_message(crowded + "lifter_face_angle = \"40 deg\"\n" + kSmallDrumBalls)
                 .find("overlap at the shell"),
             std::string::npos);
+  // Rectangular bars too wide for their number are refused by their width.
+  const std::string wide = config_message(
+      kSmallDrum + "lifters = 30\nlifter_height = \"30 mm\"\nlifter_width = \"50 mm\"\n" +
+      kSmallDrumBalls);
+  EXPECT_NE(wide.find("lifter_width"), std::string::npos) << wide;
+  EXPECT_NE(wide.find("overlap at the shell"), std::string::npos) << wide;
 }
 
 TEST(MillContacts, WallFrictionIsTheLinersOwnWhenGiven) {

@@ -105,7 +105,7 @@ TriangleMesh drum_liner_mesh(const DrumGeometry& g, int arc_facets) {
   }
   const double pitch = 2 * std::numbers::pi / g.lifters;
   const LifterFoot foot = lifter_foot(R, h, g.lifter_width, g.lifter_face_angle.value_or(0.0));
-  const double half_angle = std::atan2(foot.v, foot.u);  // where a bar's side meets the shell
+  const double half_angle = foot.half_angle();  // where a bar's side meets the shell
   if (2 * half_angle >= pitch) {
     throw ConfigError("mill liner-stl: the lifter bars overlap (lifters × width too large)");
   }

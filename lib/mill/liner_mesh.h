@@ -7,6 +7,8 @@
 // axis (the charge's side). Shell arcs are cut into chords with their vertices on the circle.
 #pragma once
 
+#include <cmath>
+
 #include "mill/mill_config.h"
 #include "mill/stl.h"
 
@@ -29,6 +31,9 @@ double classifying_liner_radius(const DrumGeometry& drum, double phi);
 // `face_angle` from the radial direction (0: a rectangular bar).
 struct LifterFoot {
   double u = 0, v = 0;
+  // Half the angle of shell the bar's foot spans, seen from the axis; the bars overlap when
+  // twice it reaches the pitch 2π / lifters.
+  double half_angle() const { return std::atan2(v, u); }
 };
 LifterFoot lifter_foot(double R, double height, double width, double face_angle);
 

@@ -79,17 +79,8 @@ DrumGeometry read_drum(const Section& s, const std::filesystem::path& config_dir
   // is more a wave than a lifter. Optional, so configs without it resolve as before.
   g.lifter_face_angle =
       s.optional_quantity("lifter_face_angle", "deg", Range::between(0.0, kPi / 3.0));
-  if (g.lifter_face_angle) {
-    if (!lifting) s.reject("lifter_face_angle", "only with liner = \"lifting\"");
-    const double R = 0.5 * g.diameter;
-    const LifterFoot foot = lifter_foot(R, g.lifter_height, g.lifter_width, *g.lifter_face_angle);
-    if (g.lifters > 0 && 2.0 * std::atan2(foot.v, foot.u) >= 2.0 * kPi / g.lifters) {
-      s.reject("lifter_face_angle",
-               fmt::format("makes the {} bars overlap at the shell: each spans {:.3g} deg of it "
-                           "at its foot, more than the {:.3g} deg between bar centres",
-                           g.lifters, 2.0 * std::atan2(foot.v, foot.u) * 180.0 / kPi,
-                           360.0 / g.lifters));
-    }
+  if (g.lifter_face_angle && !lifting) {
+    s.reject("lifter_face_angle", "only with liner = \"lifting\"");
   }
   if (g.liner == "classifying") {
     // The slice's stand-in for a classifying liner: its cross-section, a stepped shell (docs/
@@ -109,6 +100,19 @@ DrumGeometry read_drum(const Section& s, const std::filesystem::path& config_dir
   } else {
     if (s.contains("plates")) s.reject("plates", "only with liner = \"classifying\"");
     if (s.contains("plate_step")) s.reject("plate_step", "only with liner = \"classifying\"");
+  }
+  if (lifting && g.lifters > 0) {
+    // Bars whose feet overlap are no lifters (the wall's one-bar-at-a-time test and the exported
+    // mesh both need the shell between them); the key named is what widened them.
+    const LifterFoot foot = lifter_foot(0.5 * g.diameter, g.lifter_height, g.lifter_width,
+                                        g.lifter_face_angle.value_or(0.0));
+    const double span = 2.0 * foot.half_angle(), pitch = 2.0 * kPi / g.lifters;
+    if (span >= pitch) {
+      s.reject(g.lifter_face_angle ? "lifter_face_angle" : "lifter_width",
+               fmt::format("makes the {} bars overlap at the shell: each spans {:.3g} deg of it "
+                           "at its foot, more than the {:.3g} deg between bar centres",
+                           g.lifters, span * 180.0 / kPi, pitch * 180.0 / kPi));
+    }
   }
   if (g.liner == "stl") {
     // A triangle mesh of the whole liner (shell and lifters) in the shell's frame: axis z through
