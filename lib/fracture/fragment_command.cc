@@ -6,7 +6,6 @@
 #include <fstream>
 #include <iostream>
 #include <numbers>
-#include <optional>
 
 #include "cli/command.h"
 #include "core/config.h"
@@ -158,6 +157,35 @@ void write_impact_dump(const std::filesystem::path& path, const fracture::Sample
   std::filesystem::rename(tmp, path);
 }
 
+// The small fragments' power-law exponent of one impact, or why there is none. A plain flag
+// and value, not std::optional: GCC 12 warns (falsely) of an uninitialised optional payload.
+struct SmallFragmentFit {
+  bool fitted = false;
+  fracture::PowerLawFit fit;  // valid when fitted
+  std::string note;           // why not, when not fitted
+};
+
+SmallFragmentFit small_fragment_fit(const fracture::Fragments& f) {
+  SmallFragmentFit out;
+  try {
+    out.fit = fracture::fit_small_fragment_exponent(f);
+  } catch (const std::exception& e) {
+    out.note = e.what();
+    return out;
+  }
+  // The likelihood's search bracket ends at 12 (power_law.cc): an exponent there means the
+  // small fragments are (nearly) all single elements and the fit says nothing.
+  if (out.fit.exponent > 11.9) {
+    out.note = fmt::format(
+        "the fit ran to its bound alpha = 12: the {} small fragments are (nearly) all single "
+        "elements, so no power law can be fitted",
+        out.fit.samples);
+    return out;
+  }
+  out.fitted = true;
+  return out;
+}
+
 void run_impact_command(const ImpactCommandOptions& c) {
   if (c.output.empty()) throw ConfigError("clinker fragment impact: -o OUTPUT is required");
   if (c.energy.empty() == c.velocity.empty()) {
@@ -231,22 +259,7 @@ void run_impact_command(const ImpactCommandOptions& c) {
   const auto& f = r.fragments;
   const double density = mass / s.volume;
   const double diameter = s.extent.maxCoeff();
-  std::optional<fracture::PowerLawFit> fit;
-  std::string fit_note;
-  try {
-    fit = fracture::fit_small_fragment_exponent(f);
-    // The likelihood's search bracket ends at 12 (power_law.cc): an exponent there means the
-    // small fragments are (nearly) all single elements and the fit says nothing.
-    if (fit->exponent > 11.9) {
-      fit_note = fmt::format(
-          "the fit ran to its bound alpha = 12: the {} small fragments are (nearly) all single "
-          "elements, so no power law can be fitted",
-          fit->samples);
-      fit.reset();
-    }
-  } catch (const std::exception& e) {
-    fit_note = e.what();
-  }
+  const SmallFragmentFit small = small_fragment_fit(f);
   h5::Meta meta;
   meta.format = "clinker.fragment_impact";
   meta.format_version = 1;
@@ -274,14 +287,14 @@ void run_impact_command(const ImpactCommandOptions& c) {
     const std::vector<double> wall_seconds = {r.seconds};
     w.write("/timing/wall_seconds", wall_seconds, "s");
     w.attribute("/timing/wall_seconds", "volatile", "true");
-    if (fit) {
-      w.attribute("/summary", "small_fragment_exponent", fit->exponent);
-      w.attribute("/summary", "small_fragment_exponent_lower", fit->lower);
-      w.attribute("/summary", "small_fragment_exponent_upper", fit->upper);
-      w.attribute("/summary", "small_fragment_exponent_confidence", fit->confidence);
-      w.attribute("/summary", "small_fragment_count", double(fit->samples));
+    if (small.fitted) {
+      w.attribute("/summary", "small_fragment_exponent", small.fit.exponent);
+      w.attribute("/summary", "small_fragment_exponent_lower", small.fit.lower);
+      w.attribute("/summary", "small_fragment_exponent_upper", small.fit.upper);
+      w.attribute("/summary", "small_fragment_exponent_confidence", small.fit.confidence);
+      w.attribute("/summary", "small_fragment_count", double(small.fit.samples));
     } else {
-      w.attribute("/summary", "small_fragment_exponent_note", fit_note);
+      w.attribute("/summary", "small_fragment_exponent_note", small.note);
     }
     w.write("/fragments/mass", f.mass, "kg");
     w.write("/fragments/element_count", f.element_count, "1");
@@ -356,13 +369,14 @@ void run_impact_command(const ImpactCommandOptions& c) {
   }
   std::cout << fmt::format("; stretching {}, bending {}\n", r.broken_by_mode[0],
                            r.broken_by_mode[1]);
-  if (fit) {
+  if (small.fitted) {
     std::cout << fmt::format(
         "  small fragments (m <= M/40): alpha = {:.3f} [{:.3f}, {:.3f}] ({:.0f} % interval, {} "
         "fragments)\n",
-        fit->exponent, fit->lower, fit->upper, 100 * fit->confidence, fit->samples);
+        small.fit.exponent, small.fit.lower, small.fit.upper, 100 * small.fit.confidence,
+        small.fit.samples);
   } else {
-    std::cout << fmt::format("  small fragments: no fit ({})\n", fit_note);
+    std::cout << fmt::format("  small fragments: no fit ({})\n", small.note);
   }
   const auto& l = r.ledger;
   std::cout << fmt::format(
