@@ -2,6 +2,7 @@
 // synthetic charges whose shape is known.
 #include "mill/charge_shape.h"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -105,6 +106,29 @@ TEST(MorrellNetPower, AShapeOutsideTheModelIsSaidNotThrown) {
   EXPECT_NE(line.find("DEM/Rowland"), std::string::npos) << line;
   EXPECT_NE(line.find("outside the model"), std::string::npos) << line;
   EXPECT_NE(line.find("zero-speed radius"), std::string::npos) << line;
+}
+
+// A measured z > 1 (the bed's inner layer flows back, as in both cement chambers' 3-D charges)
+// is said in the power line with the rigid-sector bound, Morrell's sector at z = 0; a rising
+// bed (z < 1) gets no such note.
+TEST(MorrellNetPower, ABedFlowingBackIsSaidWithTheRigidSectorBound) {
+  DrumPowerCheck check;
+  check.dem_power = 1.0e5;
+  check.ball_mass = 1.0e4;
+  check.rowland = {4.4, 0.3, 0.75, 0.09, true};
+  check.morrell = chamber_like();  // z = 0.85
+  EXPECT_EQ(power_check_line("", check).find("flows back"), std::string::npos);
+  check.morrell->shape.zero_speed_factor = 1.2;
+  const std::string line = power_check_line("", check);
+  EXPECT_NE(line.find("z = 1.2 > 1: the bed's inner 0.29 m flows back"), std::string::npos) << line;
+  MorrellInput rigid = *check.morrell;
+  rigid.shape.zero_speed_factor = 0;
+  const double rigid_power = morrell_net_power(rigid).net() / check.ball_mass;
+  EXPECT_NE(line.find(fmt::format("z = 0, {:.3g} kW/t, DEM/rigid = {:.2f})", rigid_power,
+                                  10.0 / rigid_power)),
+            std::string::npos)
+      << line;
+  EXPECT_GT(rigid_power, morrell_net_power(*check.morrell).net() / check.ball_mass);
 }
 
 TEST(MorrellNetPower, ScalesWithLengthAndDensityAndGrowsWithTheLift) {

@@ -61,6 +61,21 @@ std::string power_check_line(std::string_view label, const DrumPowerCheck& c) {
         ", Morrell net (1996, measured shape) {:.3g} kW/t; DEM/Rowland = {:.2f}, DEM/Morrell = "
         "{:.2f}",
         morrell, dem / rowland, dem / morrell);
+    // z > 1: the measured zero-speed line lies above the bed's inner surface, so the bed's inner
+    // layer flows back. Morrell's profile then books that layer as returning lift, which a
+    // dissipating charge does not do, and his figure falls steeply with z. His sector turning as a
+    // rigid body (z = 0) is the bound the reader can use.
+    const MorrellChargeShape& shape = c.morrell->shape;
+    if (shape.zero_speed_factor > 1) {
+      MorrellInput rigid = *c.morrell;
+      rigid.shape.zero_speed_factor = 0;
+      const double rigid_power = morrell_net_power(rigid).net() / c.ball_mass;
+      line += fmt::format(
+          " (z = {:.3g} > 1: the bed's inner {:.2g} m flows back, which Morrell's rising bed does "
+          "not have; his sector as a rigid body, z = 0, {:.3g} kW/t, DEM/rigid = {:.2f})",
+          shape.zero_speed_factor, (shape.zero_speed_factor - 1) * shape.inner_radius, rigid_power,
+          dem / rigid_power);
+    }
   } else if (outside) {
     line +=
         fmt::format("; DEM/Rowland = {:.2f} (Morrell: the measured shape is outside the model: {})",
