@@ -170,6 +170,7 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   const Arc arc = arc_at_the_shell(g, o);
   ChargeShape s;
   s.angle_resolution = g.da;
+  s.radial_bin = g.dr;
   const double toe = (arc.bottom - arc.back) * g.da;              // unwrapped, may be < 0
   const double shoulder = (arc.bottom + arc.forward + 1) * g.da;  // unwrapped, may be > 2π
   s.morrell.toe_angle = toe < 0 ? toe + kTwoPi : toe;
@@ -184,7 +185,9 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   if (!(ri2 > 0)) throw ConfigError("charge shape: the charge fills the whole sector");
   s.morrell.inner_radius = std::sqrt(ri2);
   // Tangential speed against the radius in the charge's cells: v = a r + c, mass-weighted.
-  double sw = 0, sr = 0, sv = 0, srr = 0, srv = 0, total_mass = 0, total_volume = 0, moment = 0;
+  double sw = 0, sr = 0, sv = 0, srr = 0, srv = 0, svv = 0;
+  double total_mass = 0, total_volume = 0, moment = 0;
+  std::vector<RadialSpeed> bins(static_cast<std::size_t>(g.nr));  // sums of m, m r, m v
   for (std::size_t i = 0; i < n; ++i) {
     total_mass += f.mass[i];
     total_volume += sphere_volume(f.radius[i]);
@@ -200,6 +203,11 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
     sv += w * vt;
     srr += w * r * r;
     srv += w * r * vt;
+    svv += w * vt * vt;
+    RadialSpeed& bin = bins[static_cast<std::size_t>(g.cell[i] % g.nr)];
+    bin.mass += w;
+    bin.radius += w * r;
+    bin.speed += w * vt;
   }
   const double denom = sw * srr - sr * sr;
   if (!(denom > 0)) throw ConfigError("charge shape: too few particles in the charge");
@@ -207,6 +215,15 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   const double intercept = (sv - slope * sr) / sw;
   s.morrell.zero_speed_factor = -intercept / slope / s.morrell.inner_radius;
   s.shell_slip = (slope * g.rm + intercept) / (std::abs(o.shell_speed) * g.rm);
+  // R² = explained over total mass-weighted variance of the speeds.
+  const double total_variance = svv - sv * sv / sw;
+  s.speed_profile_r2 = total_variance > 0 ? slope * (srv - sr * sv / sw) / total_variance : 1.0;
+  for (RadialSpeed& bin : bins) {
+    if (!(bin.mass > 0)) continue;
+    bin.radius /= bin.mass;
+    bin.speed /= bin.mass;
+    s.speed_profile.push_back(bin);
+  }
   s.charge_fraction = c.volume / total_volume;
   s.bed_density = charge_packing * total_mass / total_volume;
   s.centre_of_mass_offset = moment / total_mass;

@@ -22,7 +22,8 @@
 //    length; Morrell's area balance A = (2π + θ_S − θ_T)(r_m² − r_i²)/2 gives r_i;
 //  - z: a least-squares line v_θ = a (r − r_0) through the tangential speed of the particles in
 //    the charge's cells (mass-weighted); z = r_0 / r_i. `shell_slip` is the line's speed
-//    at r_m over Ω r_m (Morrell's model has 1: no slip at the shell).
+//    at r_m over Ω r_m (Morrell's model has 1: no slip at the shell); the line's R² and the
+//    binned profile say how well a line describes the speeds.
 #pragma once
 
 #include <span>
@@ -50,11 +51,26 @@ struct ChargeShapeOptions {
   int gap_bins = 2;
 };
 
+// One radial bin of the charge's speed profile: the mass-weighted mean radius and tangential
+// speed of the particles of the charge's cells in that bin (all angles of the sector).
+struct RadialSpeed {
+  double radius = 0;  // m
+  double mass = 0;    // kg
+  double speed = 0;   // m/s, positive in the shell's sense
+};
+
 struct ChargeShape {
-  MorrellChargeShape morrell;   // θ_T, θ_S (rad), r_i (m), z
-  double charge_fraction = 0;   // of the particles' volume, in the sector's charge (Morrell's β)
-  double bed_density = 0;       // kg/m³: the inner cells' packing × the particles' density
-  double shell_slip = 0;        // fitted v_θ(r_m) / (Ω r_m)
+  MorrellChargeShape morrell;  // θ_T, θ_S (rad), r_i (m), z
+  double charge_fraction = 0;  // of the particles' volume, in the sector's charge (Morrell's β)
+  double bed_density = 0;      // kg/m³: the inner cells' packing × the particles' density
+  double shell_slip = 0;       // fitted v_θ(r_m) / (Ω r_m)
+  // How straight the speed profile is: the mass-weighted R² of the line that gives z, and the
+  // binned profile itself, from the shell inwards (bins without charge left out). Morrell's
+  // model has a straight profile; a rigid bed under a thin fast return layer has not, and its
+  // line puts r_0 too high.
+  double speed_profile_r2 = 0;
+  std::vector<RadialSpeed> speed_profile;
+  double radial_bin = 0;        // m: the radial bins' width (the option, or its default)
   double angle_resolution = 0;  // rad: the bin width, the toe and shoulder's resolution
   // m: the horizontal offset x_c of the whole charge's centre of mass from the axis, towards the
   // rising side. At steady state the shell's torque balances the weight's, so the power per

@@ -214,6 +214,21 @@ TEST(ChargeShape, RecoversTheToeShoulderInnerRadiusAndZeroSpeedOfAKnownCharge) {
                 truth.zero_speed_factor * truth.inner_radius, 1e-9)
         << sense;
     EXPECT_NEAR(s.shell_slip, 1.0, 1e-9) << sense;
+    // A straight profile: R² = 1 and every bin on the line at its mean radius.
+    EXPECT_NEAR(s.speed_profile_r2, 1.0, 1e-9) << sense;
+    ASSERT_GE(s.speed_profile.size(), 6u) << sense;  // (2.2 − 1.45) m in 0.1125 m bins
+    const double r0 = truth.zero_speed_factor * truth.inner_radius;
+    double profile_mass = 0;
+    for (const RadialSpeed& bin : s.speed_profile) {
+      EXPECT_NEAR(bin.speed, speed * rm * (bin.radius - r0) / (rm - r0), 1e-9) << bin.radius;
+      profile_mass += bin.mass;
+    }
+    EXPECT_GT(s.speed_profile.front().radius, s.speed_profile.back().radius);  // shell first
+    // The fit's cells: the charge less its sparse edge cells, which β counts (the surface).
+    const double total =
+        7850 * 4.0 / 3.0 * kPi * std::pow(0.0375, 3) * static_cast<double>(f.mass.size());
+    EXPECT_LE(profile_mass, s.charge_fraction * total * (1 + 1e-12)) << sense;
+    EXPECT_GT(profile_mass, 0.9 * total) << sense;
     // Every particle is in the charge; a column that ends early at two sparse cells near the
     // surface leaves its last few out (up to 2 % over 60 seeds).
     EXPECT_NEAR(s.charge_fraction, 1.0, 0.05) << sense;
@@ -229,6 +244,32 @@ TEST(ChargeShape, RecoversTheToeShoulderInnerRadiusAndZeroSpeedOfAKnownCharge) {
     EXPECT_NEAR(s.centre_of_mass_offset, moment / mass, 1e-12) << sense;
     EXPECT_NEAR(s.centre_of_mass_offset, 0.893, 0.1) << sense;
   }
+}
+
+// A bent profile: the bed turns with the shell as a rigid body (v = Ω r) and its top 0.15 m
+// returns at the shell's speed. The line through it then has R² well under 1 and its zero
+// above the return layer's foot, while the binned profile shows the rigid bed bin by bin.
+TEST(ChargeShape, ABentSpeedProfileIsSeenInItsR2AndBins) {
+  const MorrellChargeShape truth{230 * kPi / 180, 45 * kPi / 180, 1.45, 0.85};
+  const double rm = 2.2, length = 0.3, speed = 1.59, foot = 1.60;
+  ChargeFrame f = sector_charge(truth, rm, length, 0.6, 0.0375, speed, test_seed());
+  for (std::size_t i = 0; i < f.mass.size(); ++i) {
+    const double x = f.position[i].x, y = f.position[i].y, r = std::hypot(x, y);
+    const double v = r > foot ? speed * r : -speed * rm;
+    f.velocity[i] = {-v * y / r, v * x / r, 0};
+  }
+  const ChargeShape s = measure_charge_shape(f, {rm, length, speed, 0.6});
+  EXPECT_LT(s.speed_profile_r2, 0.9);
+  EXPECT_GT(s.morrell.zero_speed_factor * s.morrell.inner_radius, truth.inner_radius);
+  int rigid_bins = 0;
+  for (const RadialSpeed& bin : s.speed_profile) {
+    // Bins wholly in the rigid bed (0.1125 m wide, by their mean radius) turn at Ω r.
+    if (bin.radius > foot + 0.12) {
+      EXPECT_NEAR(bin.speed, speed * bin.radius, 1e-9) << bin.radius;
+      ++rigid_bins;
+    }
+  }
+  EXPECT_GE(rigid_bins, 4);
 }
 
 TEST(ChargeShape, RefusesBadOptionsByName) {

@@ -95,6 +95,16 @@ void write_charge_shape(h5::Writer& w, const mill::ChargeShape& s) {
   write_scalar(w, "/charge_shape/shell_slip", s.shell_slip, "1");
   write_scalar(w, "/charge_shape/charge_fraction", s.charge_fraction, "1");
   write_scalar(w, "/charge_shape/bed_density", s.bed_density, "kg/m^3");
+  write_scalar(w, "/charge_shape/speed_profile_r2", s.speed_profile_r2, "1");
+  std::vector<double> radius, speed, mass;
+  for (const mill::RadialSpeed& b : s.speed_profile) {
+    radius.push_back(b.radius);
+    speed.push_back(b.speed);
+    mass.push_back(b.mass);
+  }
+  w.write("/charge_shape/speed_profile/radius", radius, "m");
+  w.write("/charge_shape/speed_profile/speed", speed, "m/s");
+  w.write("/charge_shape/speed_profile/mass", mass, "kg");
 }
 
 std::optional<mill::ChargeShape> read_charge_shape(const h5::Reader& r) {
@@ -111,6 +121,10 @@ std::optional<mill::ChargeShape> read_charge_shape(const h5::Reader& r) {
   s.shell_slip = one("/charge_shape/shell_slip", "1");
   s.charge_fraction = one("/charge_shape/charge_fraction", "1");
   s.bed_density = one("/charge_shape/bed_density", "kg/m^3");
+  // Since the twentieth session; NaN in files before it.
+  s.speed_profile_r2 = r.contains("/charge_shape/speed_profile_r2")
+                           ? one("/charge_shape/speed_profile_r2", "1")
+                           : std::numeric_limits<double>::quiet_NaN();
   return s;
 }
 
@@ -644,6 +658,19 @@ struct ShapeOptions {
   std::string radial_bin;
 };
 
+// Adds one frame's binned speed profile to sums over frames (m, m r, m v per radial bin, the
+// bins counted from the shell): frames share the grid, so a bin's index is its mean radius's.
+void pool_speed_profile(const std::vector<mill::RadialSpeed>& frame, double shell_radius,
+                        double radial_bin, std::vector<mill::RadialSpeed>& sums) {
+  for (const mill::RadialSpeed& b : frame) {
+    const auto k = static_cast<std::size_t>(std::floor((shell_radius - b.radius) / radial_bin));
+    if (sums.size() <= k) sums.resize(k + 1);
+    sums[k].mass += b.mass;
+    sums[k].radius += b.mass * b.radius;
+    sums[k].speed += b.mass * b.speed;
+  }
+}
+
 // `clinker mill shape spectrum.h5 DIR`: the charge shape of a drum in Morrell's terms from the
 // run's snapshots (DIR/charge_*.vtk, `clinker mill run --snapshots DIR`), frame by frame, with
 // the mean and the frame-to-frame spread, and Morrell's net power of the mean shape beside the
@@ -683,19 +710,24 @@ void shape(const ShapeOptions& o) {
   const double power = r.read("/power/mean", "W").at(0);
   // Per frame: toe, shoulder, the measured inner surface, bed density and β, the radius of zero
   // speed r_0 and the slip at the shell; Morrell's reading (bed of the filling): its r_i,
-  // z = r_0 / r_i and net power per tonne of balls; the torque sum g Ω x_c per tonne.
-  constexpr int kColumns = 11;
+  // z = r_0 / r_i and net power per tonne of balls; the torque sum g Ω x_c per tonne; the R² of
+  // the speed line that gives r_0.
+  constexpr int kColumns = 12;
   const std::string row_format =
       "  {:<20}{:>7.1f}{:>10.1f}{:>8.3f}{:>8.4g}{:>7.3f}{:>8.3f}{:>7.3f}{:>8.3f}{:>7.3f}{:>8.3g}"
-      "{:>10.3g}\n";
-  std::cout << fmt::format("  {:<20}{:>7}{:>10}{:>8}{:>8}{:>7}{:>8}{:>7}{:>8}{:>7}{:>8}{:>10}\n",
-                           "frame", "toe °", "shoulder °", "r_i [m]", "bed", "beta", "r_0 [m]",
-                           "slip", "r_i (J)", "z (J)", "M kW/t", "gΩx kW/t");
+      "{:>10.3g}{:>7.3f}\n";
+  std::cout << fmt::format(
+      "  {:<20}{:>7}{:>10}{:>8}{:>8}{:>7}{:>8}{:>7}{:>8}{:>7}{:>8}{:>10}{:>7}\n", "frame", "toe °",
+      "shoulder °", "r_i [m]", "bed", "beta", "r_0 [m]", "slip", "r_i (J)", "z (J)", "M kW/t",
+      "gΩx kW/t", "R²");
   auto print_row = [&](std::string_view label, const std::array<double, kColumns>& v, double deg) {
     std::cout << fmt::vformat(
         row_format, fmt::make_format_args(label, v[0] * deg, v[1] * deg, v[2], v[3], v[4], v[5],
-                                          v[6], v[7], v[8], v[9], v[10]));
+                                          v[6], v[7], v[8], v[9], v[10], v[11]));
   };
+  // The speed profile pooled over the frames, per radial bin from the shell (by bin index: the
+  // grid is the same in every frame): sums of m, m r, m v.
+  std::vector<mill::RadialSpeed> pooled;
   constexpr double kDeg = 180 / std::numbers::pi;
   std::vector<std::array<double, kColumns>> rows;
   int outside = 0;  // frames outside Morrell's model
@@ -718,11 +750,12 @@ void shape(const ShapeOptions& o) {
     } else {
       morrell = mill::morrell_net_power(*check.morrell).net() / ball_mass;
     }
-    rows.push_back({s.morrell.toe_angle, s.morrell.shoulder_angle, s.morrell.inner_radius,
-                    s.bed_density, s.charge_fraction,
-                    s.morrell.zero_speed_factor * s.morrell.inner_radius, s.shell_slip,
-                    check.morrell->shape.inner_radius, check.morrell->shape.zero_speed_factor,
-                    morrell, mill::kStandardGravity * std::abs(speed) * s.centre_of_mass_offset});
+    rows.push_back(
+        {s.morrell.toe_angle, s.morrell.shoulder_angle, s.morrell.inner_radius, s.bed_density,
+         s.charge_fraction, s.morrell.zero_speed_factor * s.morrell.inner_radius, s.shell_slip,
+         check.morrell->shape.inner_radius, check.morrell->shape.zero_speed_factor, morrell,
+         mill::kStandardGravity * std::abs(speed) * s.centre_of_mass_offset, s.speed_profile_r2});
+    pool_speed_profile(s.speed_profile, 0.5 * diameter, s.radial_bin, pooled);
     print_row(file.filename().string(), rows.back(), kDeg);
   }
   // Each column's mean and frame-to-frame deviation (the toe and shoulder as angles).
@@ -748,6 +781,20 @@ void shape(const ShapeOptions& o) {
   std::cout << mill::power_check_line(
       "mean shape: ", mill::drum_power_check(diameter, length, speed, filling, critical_fraction,
                                              top_ball, power, ball_mass, mean_shape));
+  // Against the mean line: slip × Ω r_m × (r − r_0) / (r_m − r_0), in units of Ω r_m.
+  const double rm = 0.5 * diameter, r0 = mean[5], slip = mean[6];
+  std::cout << fmt::format(
+      "speed profile of the charge's cells, all frames (v_θ in units of Ω r_m = {:.3g} m/s):\n"
+      "  {:>8}{:>12}{:>10}{:>10}\n",
+      std::abs(speed) * rm, "r [m]", "mass share", "v_θ", "line");
+  double pooled_mass = 0;
+  for (const mill::RadialSpeed& b : pooled) pooled_mass += b.mass;
+  for (const mill::RadialSpeed& b : pooled) {
+    if (!(b.mass > 0)) continue;
+    std::cout << fmt::format("  {:>8.3f}{:>12.3f}{:>10.3f}{:>10.3f}\n", b.radius / b.mass,
+                             b.mass / pooled_mass, b.speed / b.mass / (std::abs(speed) * rm),
+                             slip * (b.radius / b.mass - r0) / (rm - r0));
+  }
 }
 
 }  // namespace

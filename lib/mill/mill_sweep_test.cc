@@ -1,6 +1,6 @@
 // `clinker mill sweep` through the executable: the same spectra with 1 rank and with 2
 // (mpirun), finished cases kept on a rerun, and a bad value refused before anything runs. Also
-// `clinker mill peaks` on a shipped spectrum.
+// `clinker mill peaks` on a shipped spectrum, and `clinker mill shape` on a small drum's frames.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -111,6 +111,73 @@ TEST(MillPeaks, ReadsTheShippedClinkerSpectrumAndRefusesABadRule) {
   EXPECT_NE(power.find(", n "), power.rfind(", n ")) << power;
   EXPECT_NE(run(peaks + " --window 4", &out), 0);
   EXPECT_EQ(out.rfind("clinker: error: peak rule: window = 4", 0), 0u) << out;
+  fs::remove_all(kDir);
+}
+
+// `clinker mill shape` on the snapshots of a small lifter drum (0.5 m, 20 mm balls, 75 % of
+// critical; a few seconds): a row per frame with the speed line's R², the mean, the power line,
+// and the speed profile pooled over the frames, from the shell inwards. Next to the lifters the
+// charge turns with the shell (v_θ near Ω r_m, the line's value there the slip); the run's own
+// final-state line gives the R² too.
+TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
+  fs::create_directories(kDir);
+  const fs::path config = kDir / "drum.toml";
+  std::ofstream(config) << R"([mill]
+kind = "drum"
+diameter = "0.5 m"
+slice_length = "0.08 m"
+critical_fraction = 0.75
+liner = "lifting"
+lifters = 16
+lifter_height = "20 mm"
+lifter_width = "20 mm"
+filling_fraction = "30 %"
+[balls]
+diameter_min = "20 mm"
+diameter_max = "20 mm"
+[contact]
+ball_stiffness = "1e6 N/m"
+friction_ball = 1.0
+[run]
+time_step_fraction = 0.1
+warmup_revolutions_min = 1.5
+warmup_revolutions_max = 1.5
+sample_revolutions = 0.5
+)";
+  const fs::path spectrum = kDir / "drum.h5", frames = kDir / "frames";
+  std::string out;
+  ASSERT_EQ(run(std::string(CLINKER_EXE) + " --quiet mill run " + config.string() + " -o " +
+                    spectrum.string() + " --snapshots " + frames.string() +
+                    " --snapshots-per-revolution 8",
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("the speed line's R²"), std::string::npos) << out;
+  ASSERT_EQ(
+      run(std::string(CLINKER_EXE) + " mill shape " + spectrum.string() + " " + frames.string(),
+          &out),
+      0)
+      << out;
+  EXPECT_NE(out.find("R²"), std::string::npos) << out;
+  EXPECT_NE(out.find("mean shape: power per tonne of balls"), std::string::npos) << out;
+  const auto at = out.find("speed profile of the charge's cells, all frames");
+  ASSERT_NE(at, std::string::npos) << out;
+  // The profile's rows: r [m], mass share, v_θ and the line, in units of Ω r_m.
+  std::istringstream rows(out.substr(out.find('\n', out.find('\n', at) + 1) + 1));
+  double r = 0, share = 0, v = 0, line = 0, shares = 0, previous_r = 1;
+  int n = 0;
+  while (rows >> r >> share >> v >> line) {
+    EXPECT_LT(r, previous_r) << out;  // from the shell inwards
+    if (n == 0) {
+      EXPECT_NEAR(v, 1.0, 0.3) << out;  // turning with the shell at the lifters
+      EXPECT_NEAR(line, 1.0, 0.3) << out;
+    }
+    previous_r = r;
+    shares += share;
+    ++n;
+  }
+  EXPECT_GE(n, 3) << out;
+  EXPECT_NEAR(shares, 1.0, 0.01) << out;
   fs::remove_all(kDir);
 }
 
