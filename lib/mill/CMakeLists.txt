@@ -21,10 +21,13 @@ clinker_add_gtest(clinker_mill_stl_test SOURCES stl_test.cc LIBS clinker::mill L
 clinker_add_gtest(clinker_mill_run_test SOURCES mill_run_test.cc mill_restart_test.cc
   LIBS clinker::mill
   LABELS regression)
+target_compile_definitions(clinker_mill_run_test PRIVATE
+  CLINKER_TESTS_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 
 # `clinker mill sweep` through the executable: 1 rank against 2 MPI ranks.
 clinker_add_gtest(clinker_mill_sweep_test SOURCES mill_sweep_test.cc LIBS clinker::core
   LABELS regression)
 target_compile_definitions(clinker_mill_sweep_test PRIVATE
-  CLINKER_EXE="$<TARGET_FILE:clinker>" MILL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/mills")
+  CLINKER_EXE="$<TARGET_FILE:clinker>" MILL_DATA_DIR="${PROJECT_SOURCE_DIR}/data/mills"
+  CLINKER_TESTS_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(clinker_mill_sweep_test clinker)

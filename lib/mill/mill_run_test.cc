@@ -84,32 +84,13 @@ TEST(MillRun, WallPowerEqualsDissipationAtSteadyState) {
 
 // A drum's regime follows its Froude number Ω²R/g (the fraction of critical speed squared):
 // above critical the charge centrifuges and rides round with the shell; well below, it stays in
-// the lower part of the drum. A small drum (0.5 m, 20 mm balls, soft contacts, rough lifters)
-// keeps this quick.
+// the lower part of the drum. A small drum (tests/data/small_lifter_drum.toml: 0.5 m, 20 mm
+// balls, soft contacts, rough lifters) keeps this quick.
 MillModel small_drum(double critical_fraction, MillRunResult* result) {
-  MillConfig c = config_of(fmt::format(R"([mill]
-kind = "drum"
-diameter = "0.5 m"
-slice_length = "0.08 m"
-critical_fraction = {}
-liner = "lifting"
-lifters = 16
-lifter_height = "20 mm"
-lifter_width = "20 mm"
-filling_fraction = "30 %"
-[balls]
-diameter_min = "20 mm"
-diameter_max = "20 mm"
-[contact]
-ball_stiffness = "1e6 N/m"
-friction_ball = 1.0
-[run]
-time_step_fraction = 0.1
-warmup_revolutions_min = 1.5
-warmup_revolutions_max = 1.5
-sample_revolutions = 0.5
-)",
-                                       critical_fraction));
+  auto doc = config::Document::from_file(CLINKER_TESTS_DATA_DIR "/small_lifter_drum.toml");
+  doc.apply_override(fmt::format("mill.critical_fraction={}", critical_fraction));
+  MillConfig c = read_mill_config(doc.root());
+  doc.finish();
   MillModel m = build_mill(c);
   *result = run_mill(m, c.run);
   return m;

@@ -120,30 +120,7 @@ TEST(MillPeaks, ReadsTheShippedClinkerSpectrumAndRefusesABadRule) {
 // charge turns with the shell (v_θ near Ω r_m, the line's value there the slip); the run's own
 // final-state line gives the R² too.
 TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
-  fs::create_directories(kDir);
-  const fs::path config = kDir / "drum.toml";
-  std::ofstream(config) << R"([mill]
-kind = "drum"
-diameter = "0.5 m"
-slice_length = "0.08 m"
-critical_fraction = 0.75
-liner = "lifting"
-lifters = 16
-lifter_height = "20 mm"
-lifter_width = "20 mm"
-filling_fraction = "30 %"
-[balls]
-diameter_min = "20 mm"
-diameter_max = "20 mm"
-[contact]
-ball_stiffness = "1e6 N/m"
-friction_ball = 1.0
-[run]
-time_step_fraction = 0.1
-warmup_revolutions_min = 1.5
-warmup_revolutions_max = 1.5
-sample_revolutions = 0.5
-)";
+  const fs::path config = CLINKER_TESTS_DATA_DIR "/small_lifter_drum.toml";
   const fs::path spectrum = kDir / "drum.h5", frames = kDir / "frames";
   std::string out;
   ASSERT_EQ(run(std::string(CLINKER_EXE) + " --quiet mill run " + config.string() + " -o " +
