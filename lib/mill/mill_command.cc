@@ -654,6 +654,7 @@ void sweep(const SweepOptions& o) {
 
 struct ShapeOptions {
   std::string spectrum, frames;
+  std::string output = "speed_profile.svg";  // the pooled speed profile's figure
   mill::ChargeShapeOptions shape;
   std::string radial_bin;
 };
@@ -789,12 +790,36 @@ void shape(const ShapeOptions& o) {
       std::abs(speed) * rm, "r [m]", "mass share", "v_θ", "line");
   double pooled_mass = 0;
   for (const mill::RadialSpeed& b : pooled) pooled_mass += b.mass;
+  // The figure's data beside it (r, v_θ and the line, in units of Ω r_m), and its script.
+  const std::filesystem::path svg = o.output;
+  const std::filesystem::path stem = svg.parent_path() / svg.stem();
+  const std::filesystem::path data = stem.string() + ".dat", script = stem.string() + ".gp";
+  std::ofstream dat(data);
+  dat << "# " << o.spectrum << ", " << files.size()
+      << " frames: r [m], v_theta / (Omega r_m), the mean line\n";
   for (const mill::RadialSpeed& b : pooled) {
     if (!(b.mass > 0)) continue;
-    std::cout << fmt::format("  {:>8.3f}{:>12.3f}{:>10.3f}{:>10.3f}\n", b.radius / b.mass,
-                             b.mass / pooled_mass, b.speed / b.mass / (std::abs(speed) * rm),
-                             slip * (b.radius / b.mass - r0) / (rm - r0));
+    const double r_bin = b.radius / b.mass, v = b.speed / b.mass / (std::abs(speed) * rm);
+    const double line = slip * (r_bin - r0) / (rm - r0);
+    std::cout << fmt::format("  {:>8.3f}{:>12.3f}{:>10.3f}{:>10.3f}\n", r_bin, b.mass / pooled_mass,
+                             v, line);
+    dat << fmt::format("{:.6g} {:.6g} {:.6g}\n", r_bin, v, line);
   }
+  dat.close();
+  std::ofstream gp(script);
+  gp << "set terminal svg size 700,500 dynamic\nset output " << gnuplot_quote(svg) << "\n"
+     << "set xlabel 'radius r [m]'\nset ylabel 'tangential speed v_θ / (Ω r_m)'\n"
+     << "set grid\nset key bottom right noenhanced\nset xrange [0:" << rm << "]\n"
+     << fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dashtype 2\n", mean[2])
+     << fmt::format("set label 'r_i' at {},graph 0.95 offset 0.5,0\n", mean[2])
+     << fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dashtype 3\n", r0)
+     << fmt::format("set label 'r_0' at {},graph 0.9 offset 0.5,0\n", r0)
+     << "plot 0 notitle lc 'gray', " << gnuplot_quote(data)
+     << fmt::format(" using 1:2 with points pt 7 title 'DEM, {} frames', ", files.size())
+     << gnuplot_quote(data)
+     << fmt::format(" using 1:3 with lines title 'the line of z (R² {:.3f})'\n", mean[11]);
+  gp.close();
+  if (run_gnuplot(script)) std::cout << "wrote " << svg.string() << '\n';
 }
 
 }  // namespace
@@ -869,6 +894,10 @@ void attach_mill(CLI::App& app) {
   shape_cmd
       ->add_option("--gap-bins", shape_options->shape.gap_bins,
                    "Sparse bins in a row that end the charge")
+      ->capture_default_str();
+  shape_cmd
+      ->add_option("-o,--output", shape_options->output,
+                   "Figure of the speed profile (SVG; its .dat and .gp beside it)")
       ->capture_default_str();
   shape_cmd->callback([shape_options] { shape(*shape_options); });
 

@@ -118,7 +118,7 @@ TEST(MillPeaks, ReadsTheShippedClinkerSpectrumAndRefusesABadRule) {
 // critical; a few seconds): a row per frame with the speed line's R², the mean, the power line,
 // and the speed profile pooled over the frames, from the shell inwards. Next to the lifters the
 // charge turns with the shell (v_θ near Ω r_m, the line's value there the slip); the run's own
-// final-state line gives the R² too.
+// final-state line gives the R² too; the profile's figure is written where -o says.
 TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
   const fs::path config = CLINKER_TESTS_DATA_DIR "/small_lifter_drum.toml";
   const fs::path spectrum = kDir / "drum.h5", frames = kDir / "frames";
@@ -130,11 +130,15 @@ TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
             0)
       << out;
   EXPECT_NE(out.find("the speed line's R²"), std::string::npos) << out;
-  ASSERT_EQ(
-      run(std::string(CLINKER_EXE) + " mill shape " + spectrum.string() + " " + frames.string(),
-          &out),
-      0)
+  const fs::path figure = kDir / "profile.svg";
+  ASSERT_EQ(run(std::string(CLINKER_EXE) + " mill shape " + spectrum.string() + " " +
+                    frames.string() + " -o " + figure.string(),
+                &out),
+            0)
       << out;
+  // The figure's data and script (the SVG itself needs gnuplot, which may be missing).
+  EXPECT_TRUE(fs::exists(kDir / "profile.dat")) << out;
+  EXPECT_TRUE(fs::exists(kDir / "profile.gp")) << out;
   EXPECT_NE(out.find("R²"), std::string::npos) << out;
   EXPECT_NE(out.find("mean shape: power per tonne of balls"), std::string::npos) << out;
   const auto at = out.find("speed profile of the charge's cells, all frames");
