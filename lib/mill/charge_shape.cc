@@ -185,7 +185,7 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   if (!(ri2 > 0)) throw ConfigError("charge shape: the charge fills the whole sector");
   s.morrell.inner_radius = std::sqrt(ri2);
   // Tangential speed against the radius in the charge's cells: v = a r + c, mass-weighted.
-  double sw = 0, sr = 0, sv = 0, srr = 0, srv = 0, svv = 0;
+  double sw = 0, sr = 0, sv = 0, srr = 0, srv = 0;
   double total_mass = 0, total_volume = 0, moment = 0;
   std::vector<RadialSpeed> bins(static_cast<std::size_t>(g.nr));  // sums of m, m r, m v
   for (std::size_t i = 0; i < n; ++i) {
@@ -203,7 +203,6 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
     sv += w * vt;
     srr += w * r * r;
     srv += w * r * vt;
-    svv += w * vt * vt;
     RadialSpeed& bin = bins[static_cast<std::size_t>(g.cell[i] % g.nr)];
     bin.mass += w;
     bin.radius += w * r;
@@ -215,15 +214,20 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   const double intercept = (sv - slope * sr) / sw;
   s.morrell.zero_speed_factor = -intercept / slope / s.morrell.inner_radius;
   s.shell_slip = (slope * g.rm + intercept) / (std::abs(o.shell_speed) * g.rm);
-  // R² = explained over total mass-weighted variance of the speeds.
-  const double total_variance = svv - sv * sv / sw;
-  s.speed_profile_r2 = total_variance > 0 ? slope * (srv - sr * sv / sw) / total_variance : 1.0;
+  // The binned profile, and its R² about the line (mass-weighted): how straight the profile is.
+  // Not the particles' own R², which the scatter of single speeds about their bin's mean (the
+  // granular temperature) holds near 0.9 even for a straight profile (chamber 1).
+  const double mean_speed = sv / sw;
+  double residual = 0, total = 0;
   for (RadialSpeed& bin : bins) {
     if (!(bin.mass > 0)) continue;
     bin.radius /= bin.mass;
     bin.speed /= bin.mass;
     s.speed_profile.push_back(bin);
+    residual += bin.mass * std::pow(bin.speed - (slope * bin.radius + intercept), 2);
+    total += bin.mass * std::pow(bin.speed - mean_speed, 2);
   }
+  s.speed_profile_r2 = total > 0 ? 1 - residual / total : 1.0;
   s.charge_fraction = c.volume / total_volume;
   s.bed_density = charge_packing * total_mass / total_volume;
   s.centre_of_mass_offset = moment / total_mass;

@@ -64,10 +64,10 @@ struct ChargeShape {
   double charge_fraction = 0;  // of the particles' volume, in the sector's charge (Morrell's β)
   double bed_density = 0;      // kg/m³: the inner cells' packing × the particles' density
   double shell_slip = 0;       // fitted v_θ(r_m) / (Ω r_m)
-  // How straight the speed profile is: the mass-weighted R² of the line that gives z, and the
-  // binned profile itself, from the shell inwards (bins without charge left out). Morrell's
-  // model has a straight profile; a rigid bed under a thin fast return layer has not, and its
-  // line puts r_0 too high.
+  // How straight the speed profile is: the binned profile, from the shell inwards (bins without
+  // charge left out), and its mass-weighted R² about the line that gives z. Morrell's model has
+  // a straight profile; a rigid bed under a thin fast return layer has not, and its line puts
+  // r_0 too high.
   double speed_profile_r2 = 0;
   std::vector<RadialSpeed> speed_profile;
   double radial_bin = 0;        // m: the radial bins' width (the option, or its default)
