@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <memory>
 
+#include "core/error.h"
+
 namespace clinker {
 
 std::string gnuplot_quote(const std::filesystem::path& path) {
@@ -16,6 +18,17 @@ std::string gnuplot_quote(const std::filesystem::path& path) {
     if (c == '\'') out += '\'';
   }
   return out + "'";
+}
+
+std::ofstream open_figure_file(const std::filesystem::path& path) {
+  const std::filesystem::path dir = path.parent_path();
+  if (!dir.empty() && !std::filesystem::is_directory(dir)) {
+    throw FileError(fmt::format("{}: cannot write the figure: {} is not a directory", path.string(),
+                                dir.string()));
+  }
+  std::ofstream out(path);
+  if (!out) throw FileError(fmt::format("{}: cannot write the figure's file", path.string()));
+  return out;
 }
 
 bool run_gnuplot(const std::filesystem::path& script) {

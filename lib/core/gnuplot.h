@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace clinker {
@@ -11,6 +12,11 @@ namespace clinker {
 // Runs `gnuplot script`; returns false (after logging a warning with gnuplot's output) when
 // gnuplot is missing or fails.
 bool run_gnuplot(const std::filesystem::path& script);
+
+// Opens one of a figure's files (its data or script) for writing. Throws FileError naming the
+// file and the reason (its directory is missing, or it cannot be written), so that a command
+// stops with a clear error instead of leaving gnuplot to fail with a warning.
+std::ofstream open_figure_file(const std::filesystem::path& path);
 
 // Quotes a path for a gnuplot string literal ('...', with ' doubled).
 std::string gnuplot_quote(const std::filesystem::path& path);

@@ -116,8 +116,7 @@ void run_show(const ShowOptions& o) {
   const double m1 = *std::min_element(mass.begin(), mass.end());
   double x1 = 0, y1 = 0;  // the first bin, where the guide line of the fit starts
   {
-    std::ofstream dat(mass_dat);
-    if (!dat) throw FileError(mass_dat.string() + ": cannot write");
+    std::ofstream dat = open_figure_file(mass_dat);
     dat << "# m/M  P(m) per element mass  fragments in bin  (octaves of element count)\n";
     std::vector<int64_t> octave(64, 0);
     for (int64_t c : count) ++octave[std::size_t(std::floor(std::log2(double(c))))];
@@ -131,7 +130,7 @@ void run_show(const ShowOptions& o) {
     }
   }
   {
-    std::ofstream gp(mass_gp);
+    std::ofstream gp = open_figure_file(mass_gp);
     gp << "set terminal " << terminal(o.format) << "\nset output " << gnuplot_quote(mass_fig)
        << "\nset logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\n"
        << "set xlabel 'fragment mass m / M'\nset ylabel 'P(m) (per element mass)'\n"
@@ -176,8 +175,7 @@ void run_show(const ShowOptions& o) {
   for (std::size_t e = 0; e < n; ++e) cx += px[e], cy += py[e], cz += pz[e];
   cx /= double(n), cy /= double(n), cz /= double(n);
   {
-    std::ofstream dat(slice_dat);
-    if (!dat) throw FileError(slice_dat.string() + ": cannot write");
+    std::ofstream dat = open_figure_file(slice_dat);
     const char* names[3] = {"x-z at y = 0", "y-z at x = 0", "x-y at mid-height"};
     for (int plane = 0; plane < 3; ++plane) {
       dat << "# " << names[plane] << ": u(um) v(um) colour fragment\n";
@@ -194,7 +192,7 @@ void run_show(const ShowOptions& o) {
     }
   }
   {
-    std::ofstream gp(slice_gp);
+    std::ofstream gp = open_figure_file(slice_gp);
     gp << "set terminal " << terminal(o.format) << "\nset output " << gnuplot_quote(slice_fig)
        << "\nset multiplot layout 1,3 title 'fragments (colour: rank, grey: single elements), "
        << where << "'\nset size ratio -1\nunset key\nset cbrange [-1:11]\n"

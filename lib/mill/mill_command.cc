@@ -409,7 +409,7 @@ void show(const ShowOptions& o) {
   std::filesystem::path stem = svg.parent_path() / svg.stem();
   std::filesystem::path data = stem.string() + ".dat";
   std::filesystem::path script = stem.string() + ".gp";
-  std::ofstream dat(data);
+  std::ofstream dat = open_figure_file(data);
   std::cout << fmt::format("  {:<36}{:>10}{:>10}{:>12}{:>12}{:>12}{:>12}\n", "file", "kind",
                            "speed rpm", "peak E [J]", "mean E [J]", "coll/s", "W/t balls");
   std::string plots;
@@ -469,7 +469,7 @@ void show(const ShowOptions& o) {
   }
   for (const auto& [label, check] : drums) std::cout << mill::power_check_line(label, check);
   dat.close();
-  std::ofstream gp(script);
+  std::ofstream gp = open_figure_file(script);
   gp << "set terminal svg size 800,500 dynamic\nset output " << gnuplot_quote(svg) << "\n"
      << "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\n"
      << "set xlabel 'energy per collision [J]'\n"
@@ -696,6 +696,12 @@ void shape(const ShapeOptions& o) {
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw FileError(fmt::format("{}: no charge_*.vtk frames", o.frames));
+  // The profile figure's files, opened before the frames are read so that a bad -o stops first.
+  const std::filesystem::path svg = o.output;
+  const std::filesystem::path stem = svg.parent_path() / svg.stem();
+  const std::filesystem::path data = stem.string() + ".dat", script = stem.string() + ".gp";
+  std::ofstream dat = open_figure_file(data);
+  std::ofstream gp = open_figure_file(script);
   mill::ChargeShapeOptions opt = o.shape;
   opt.shell_radius = 0.5 * diameter;
   opt.slice_length = length;
@@ -791,10 +797,6 @@ void shape(const ShapeOptions& o) {
   double pooled_mass = 0;
   for (const mill::RadialSpeed& b : pooled) pooled_mass += b.mass;
   // The figure's data beside it (r, v_θ and the line, in units of Ω r_m), and its script.
-  const std::filesystem::path svg = o.output;
-  const std::filesystem::path stem = svg.parent_path() / svg.stem();
-  const std::filesystem::path data = stem.string() + ".dat", script = stem.string() + ".gp";
-  std::ofstream dat(data);
   dat << "# " << o.spectrum << ", " << files.size()
       << " frames: r [m], v_theta / (Omega r_m), the mean line\n";
   for (const mill::RadialSpeed& b : pooled) {
@@ -806,7 +808,6 @@ void shape(const ShapeOptions& o) {
     dat << fmt::format("{:.6g} {:.6g} {:.6g}\n", r_bin, v, line);
   }
   dat.close();
-  std::ofstream gp(script);
   gp << "set terminal svg size 700,500 dynamic\nset output " << gnuplot_quote(svg) << "\n"
      << "set xlabel 'radius r [m]'\nset ylabel 'tangential speed v_θ / (Ω r_m)'\n"
      << "set grid\nset key bottom right noenhanced\nset xrange [0:" << rm << "]\n"
