@@ -120,7 +120,9 @@ TEST(MorrellNetPower, ABedFlowingBackIsSaidWithTheRigidSectorBound) {
   EXPECT_EQ(power_check_line("", check).find("flows back"), std::string::npos);
   check.morrell->shape.zero_speed_factor = 1.2;
   const std::string line = power_check_line("", check);
-  EXPECT_NE(line.find("z = 1.2 > 1: the bed's inner 0.29 m flows back"), std::string::npos) << line;
+  EXPECT_NE(line.find("Morrell's z = 1.2 > 1: the bed's inner 0.29 m flows back"),
+            std::string::npos)
+      << line;
   MorrellInput rigid = *check.morrell;
   rigid.shape.zero_speed_factor = 0;
   const double rigid_power = morrell_net_power(rigid).net() / check.ball_mass;

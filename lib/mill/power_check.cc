@@ -71,8 +71,8 @@ std::string power_check_line(std::string_view label, const DrumPowerCheck& c) {
       rigid.shape.zero_speed_factor = 0;
       const double rigid_power = morrell_net_power(rigid).net() / c.ball_mass;
       line += fmt::format(
-          " (z = {:.3g} > 1: the bed's inner {:.2g} m flows back, which Morrell's rising bed does "
-          "not have; his sector as a rigid body, z = 0, {:.3g} kW/t, DEM/rigid = {:.2f})",
+          " (Morrell's z = {:.3g} > 1: the bed's inner {:.2g} m flows back, which Morrell's rising "
+          "bed does not have; his sector as a rigid body, z = 0, {:.3g} kW/t, DEM/rigid = {:.2f})",
           shape.zero_speed_factor, (shape.zero_speed_factor - 1) * shape.inner_radius, rigid_power,
           dem / rigid_power);
     }
