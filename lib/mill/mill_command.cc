@@ -718,7 +718,7 @@ void shape(const ShapeOptions& o) {
   // Per frame: toe, shoulder, the measured inner surface, bed density and β, the radius of zero
   // speed r_0 and the slip at the shell; Morrell's reading (bed of the filling): its r_i,
   // z = r_0 / r_i and net power per tonne of balls; the torque sum g Ω x_c per tonne; the R² of
-  // the speed line that gives r_0.
+  // the binned speed profile about the line that gives r_0.
   constexpr int kColumns = 12;
   const std::string row_format =
       "  {:<20}{:>7.1f}{:>10.1f}{:>8.3f}{:>8.4g}{:>7.3f}{:>8.3f}{:>7.3f}{:>8.3f}{:>7.3f}{:>8.3g}"
