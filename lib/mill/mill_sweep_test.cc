@@ -115,17 +115,19 @@ TEST(MillPeaks, ReadsTheShippedClinkerSpectrumAndRefusesABadRule) {
 }
 
 // `clinker mill shape` on the snapshots of a small lifter drum (0.5 m, 20 mm balls, 75 % of
-// critical; a few seconds): a row per frame with the speed line's R², the mean, the power line,
-// and the speed profile pooled over the frames, from the shell inwards. Next to the lifters the
-// charge turns with the shell (v_θ near Ω r_m, the line's value there the slip); the run's own
-// final-state line gives the R² too; the profile's figure is written where -o says.
+// critical; one revolution in all, its last quarter sampled: a few seconds, a minute in ASan): a
+// row per frame with the speed line's R², the mean, the power line, and the speed profile pooled
+// over the frames, from the shell inwards. Next to the lifters the charge turns with the shell (v_θ
+// near Ω r_m, the line's value there the slip); the run's own final-state line gives the R² too;
+// the profile's figure is written where -o says.
 TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
   const fs::path config = CLINKER_TESTS_DATA_DIR "/small_lifter_drum.toml";
   const fs::path spectrum = kDir / "drum.h5", frames = kDir / "frames";
   std::string out;
   ASSERT_EQ(run(std::string(CLINKER_EXE) + " --quiet mill run " + config.string() + " -o " +
                     spectrum.string() + " --snapshots " + frames.string() +
-                    " --snapshots-per-revolution 8",
+                    " --snapshots-per-revolution 16 --set run.warmup_revolutions_min=0.75 --set "
+                    "run.warmup_revolutions_max=0.75 --set run.sample_revolutions=0.25",
                 &out),
             0)
       << out;
