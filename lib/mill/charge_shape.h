@@ -38,6 +38,7 @@ struct ChargeFrame {
   std::vector<dem::Vec3> position, velocity;  // m, m/s
   std::vector<double> radius;                 // m
   std::vector<double> mass;                   // kg
+  std::vector<int> group;                     // per particle (balls, clinker); empty if unknown
 };
 
 struct ChargeShapeOptions {

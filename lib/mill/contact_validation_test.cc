@@ -347,6 +347,35 @@ TEST(MillSnapshots, FramesHoldEveryParticleWithItsSpeedAndTheSeriesIndexesThem) 
   std::filesystem::remove_all(dir);
 }
 
+// With clinker in the frame, particles_of_group keeps the balls (what Morrell's shape is
+// measured on) in their order; a frame without groups is kept whole.
+TEST(MillSnapshots, TheBallsOfAFrameWithClinker) {
+  const auto dir = std::filesystem::temp_directory_path() / "clinker_snapshot_group_test";
+  std::filesystem::remove_all(dir);
+  MillModel m = build_mill(
+      config_of("[mill]\nkind = \"planetary\"\n[clinker]\nenabled = true\nmass = \"5 g\"\n"));
+  SnapshotWriter w(dir);
+  w.write(*m.simulation);
+  w.finish();
+  const ChargeFrame all = read_snapshot_frame(dir / "charge_00000.vtk", 7850);
+  const ChargeFrame balls = particles_of_group(all, kBallGroup);
+  const auto& p = m.simulation->particles();
+  std::vector<double> ball_radii;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.group[i] == kBallGroup) ball_radii.push_back(p.radius[i]);
+  }
+  ASSERT_EQ(ball_radii.size(), 25u);
+  ASSERT_GT(all.position.size(), balls.position.size());
+  ASSERT_EQ(balls.position.size(), ball_radii.size());
+  for (std::size_t i = 0; i < ball_radii.size(); ++i) {
+    EXPECT_NEAR(balls.radius[i], ball_radii[i], 1e-6 * ball_radii[i]);
+  }
+  ChargeFrame ungrouped = all;
+  ungrouped.group.clear();
+  EXPECT_EQ(particles_of_group(ungrouped, kBallGroup).position.size(), all.position.size());
+  std::filesystem::remove_all(dir);
+}
+
 TEST(MillSnapshots, AFrameReadsBackWithItsPositionsVelocitiesAndRadii) {
   const auto dir = std::filesystem::temp_directory_path() / "clinker_snapshot_read_test";
   std::filesystem::remove_all(dir);
@@ -364,6 +393,8 @@ TEST(MillSnapshots, AFrameReadsBackWithItsPositionsVelocitiesAndRadii) {
     EXPECT_NEAR(f.radius[i], p.radius[i], 1e-6 * p.radius[i]);
     EXPECT_NEAR(f.mass[i], p.mass[i], 1e-5 * p.mass[i]);  // the balls are steel, 7850 kg/m³
   }
+  ASSERT_EQ(f.group.size(), p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) EXPECT_EQ(f.group[i], p.group[i]);
   // A frame without velocities (as written before they were) is refused by name.
   std::ofstream old_frame(dir / "old.vtk");
   old_frame << "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\nPOINTS 1 double\n0 0 0\n"

@@ -737,15 +737,28 @@ void shape(const ShapeOptions& o) {
   std::vector<mill::RadialSpeed> pooled;
   constexpr double kDeg = 180 / std::numbers::pi;
   std::vector<std::array<double, kColumns>> rows;
-  int outside = 0;  // frames outside Morrell's model
+  int outside = 0;     // frames outside Morrell's model
+  int unmeasured = 0;  // frames without a shape
   std::string why_outside;
   for (const auto& file : files) {
-    mill::ChargeFrame f = mill::read_snapshot_frame(file, 1.0);
+    // The balls' shape, as `mill run` measures it: clinker, when there is any, rides in their
+    // voids.
+    mill::ChargeFrame f =
+        mill::particles_of_group(mill::read_snapshot_frame(file, 1.0), mill::kBallGroup);
     double volume = 0;
     for (double m : f.mass) volume += m;  // unit density: the balls' volume
     for (double& m : f.mass) m *= ball_mass / volume;
     opt.bed_packing = volume / bed_volume;
-    const mill::ChargeShape s = mill::measure_charge_shape(f, opt);
+    // A frame with no measurable shape (a few balls spread over the shell, or none in the
+    // charge) is said and skipped, as `mill run` does for its final state.
+    mill::ChargeShape s;
+    try {
+      s = mill::measure_charge_shape(f, opt);
+    } catch (const ConfigError& e) {
+      std::cout << fmt::format("  {:<20} no shape: {}\n", file.filename().string(), e.what());
+      ++unmeasured;
+      continue;
+    }
     const mill::DrumPowerCheck check = mill::drum_power_check(
         diameter, length, speed, filling, critical_fraction, top_ball, power, ball_mass, s);
     // A frame Morrell's sector cannot describe (a slipping bed: the zero-speed line beyond the
@@ -772,6 +785,14 @@ void shape(const ShapeOptions& o) {
     for (const auto& row : rows) column.push_back(row[k]);
     const mill::FrameMean fm = mill::frame_mean(column, k < 2);
     mean[k] = fm.mean, sd[k] = fm.sd;
+  }
+  if (rows.empty()) {
+    throw ConfigError(fmt::format("clinker mill shape: none of the {} frames in {} has a shape",
+                                  files.size(), o.frames));
+  }
+  if (unmeasured > 0) {
+    std::cout << fmt::format("  {} of {} frames have no shape and are left out\n", unmeasured,
+                             files.size());
   }
   if (outside > 0) {
     std::cout << fmt::format(

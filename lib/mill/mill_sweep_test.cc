@@ -119,7 +119,7 @@ TEST(MillPeaks, ReadsTheShippedClinkerSpectrumAndRefusesABadRule) {
 // row per frame with the speed line's R², the mean, the power line, and the speed profile pooled
 // over the frames, from the shell inwards. Next to the lifters the charge turns with the shell (v_θ
 // near Ω r_m, the line's value there the slip); the run's own final-state line gives the R² too;
-// the profile's figure is written where -o says.
+// the profile's figure is written where -o says; a frame with no shape is named and left out.
 TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
   const fs::path config = CLINKER_TESTS_DATA_DIR "/small_lifter_drum.toml";
   const fs::path spectrum = kDir / "drum.h5", frames = kDir / "frames";
@@ -161,6 +161,18 @@ TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
   }
   EXPECT_GE(n, 3) << out;
   EXPECT_NEAR(shares, 1.0, 0.01) << out;
+  // A frame with no measurable shape (one ball at the bottom) is named and left out.
+  std::ofstream(frames / "charge_99999.vtk")
+      << "# vtk DataFile Version 3.0\nx\nASCII\nDATASET POLYDATA\nPOINTS 1 double\n0 -0.23 0\n"
+         "POINT_DATA 1\nSCALARS radius_m double 1\nLOOKUP_TABLE default\n0.01\n"
+         "VECTORS velocity_m_per_s double\n0 0 0\nSCALARS group int 1\nLOOKUP_TABLE default\n0\n";
+  ASSERT_EQ(run(std::string(CLINKER_EXE) + " mill shape " + spectrum.string() + " " +
+                    frames.string() + " -o " + figure.string(),
+                &out),
+            0)
+      << out;
+  EXPECT_NE(out.find("charge_99999.vtk     no shape: charge shape:"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 of 5 frames have no shape and are left out"), std::string::npos) << out;
   fs::remove_all(kDir);
 }
 

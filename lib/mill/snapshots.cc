@@ -112,6 +112,12 @@ ChargeFrame read_snapshot_frame(const std::filesystem::path& path, double densit
     } else if (line.rfind("VECTORS velocity_m_per_s", 0) == 0) {
       read_vectors(f.velocity, "velocity_m_per_s");
       have_velocity = true;
+    } else if (line.rfind("SCALARS group", 0) == 0) {
+      std::getline(in, line);  // the lookup table
+      f.group.resize(n);
+      for (auto& g : f.group) {
+        if (!(in >> g)) fail(fmt::format("group: fewer than {} values", n));
+      }
     }
   }
   if (!have_points) fail("no POINTS");
@@ -122,6 +128,20 @@ ChargeFrame read_snapshot_frame(const std::filesystem::path& path, double densit
     f.mass[i] = 4.0 / 3.0 * std::numbers::pi * std::pow(f.radius[i], 3) * density;
   }
   return f;
+}
+
+ChargeFrame particles_of_group(const ChargeFrame& frame, int group) {
+  if (frame.group.empty()) return frame;
+  ChargeFrame out;
+  for (std::size_t i = 0; i < frame.position.size(); ++i) {
+    if (frame.group[i] != group) continue;
+    out.position.push_back(frame.position[i]);
+    out.velocity.push_back(frame.velocity[i]);
+    out.radius.push_back(frame.radius[i]);
+    out.mass.push_back(frame.mass[i]);
+    out.group.push_back(group);
+  }
+  return out;
 }
 
 }  // namespace clinker::mill

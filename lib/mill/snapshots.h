@@ -36,8 +36,13 @@ class SnapshotWriter {
 };
 
 // Reads a frame this writer wrote back: positions, velocities (frames written before the
-// velocity was added lack it: FileError) and radii; masses from the radii and `density`
-// (kg/m³). Throws FileError naming the file and what is missing or malformed.
+// velocity was added lack it: FileError), radii and groups (when the frame has them); masses from
+// the radii and `density` (kg/m³). Throws FileError naming the file and what is missing or
+// malformed.
 ChargeFrame read_snapshot_frame(const std::filesystem::path& path, double density);
+
+// The particles of one group (kBallGroup: the balls, whose shape Morrell's model describes; the
+// clinker rides in their voids). A frame without groups (written before they were) is all balls.
+ChargeFrame particles_of_group(const ChargeFrame& frame, int group);
 
 }  // namespace clinker::mill
