@@ -22,8 +22,8 @@
 //    length; Morrell's area balance A = (2π + θ_S − θ_T)(r_m² − r_i²)/2 gives r_i;
 //  - z: a least-squares line v_θ = a (r − r_0) through the tangential speed of the particles in
 //    the charge's cells (mass-weighted); z = r_0 / r_i. `shell_slip` is the line's speed
-//    at r_m over Ω r_m (Morrell's model has 1: no slip at the shell); the line's R² and the
-//    binned profile say how well a line describes the speeds.
+//    at r_m over Ω r_m (Morrell's model has 1: no slip at the shell); the binned profile and
+//    its R² about the line say how well a line describes the speeds.
 #pragma once
 
 #include <span>

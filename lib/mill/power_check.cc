@@ -92,8 +92,8 @@ std::string charge_shape_line(std::string_view label, const ChargeShape& s, doub
   return fmt::format(
       "{}charge shape: toe {:.0f}°, shoulder {:.0f}° (±{:.1f}°), inner surface r_i {:.3g} m, "
       "zero speed at z r_i (z = {:.3g}, the speed line's R² {:.3f}), shell slip {:.3g}, in the "
-      "charge {:.3g} of the balls, "
-      "bed {:.4g} kg/m³; centre of mass x_c {:.3g} m, torque sum g Ω x_c {:.3g} kW/t\n",
+      "charge {:.3g} of the balls, bed {:.4g} kg/m³; centre of mass x_c {:.3g} m, torque sum "
+      "g Ω x_c {:.3g} kW/t\n",
       label, s.morrell.toe_angle * kDeg, s.morrell.shoulder_angle * kDeg,
       0.5 * s.angle_resolution * kDeg, s.morrell.inner_radius, s.morrell.zero_speed_factor,
       s.speed_profile_r2, s.shell_slip, s.charge_fraction, s.bed_density, s.centre_of_mass_offset,
