@@ -274,6 +274,30 @@ TEST(ChargeShape, ABentSpeedProfileIsSeenInItsR2AndBins) {
   EXPECT_GE(rigid_bins, 4);
 }
 
+// A straight profile with the balls' own scatter about it (0.3 Ω r_m per ball, as a granular
+// temperature): the binned profile stays on the line, R² > 0.99, where the balls' own R² would be
+// about 0.7 (the scatter's variance against the profile's ~0.2 (Ω r_m)²).
+TEST(ChargeShape, TheBinnedR2IgnoresTheBallsScatterAboutAStraightProfile) {
+  const uint64_t seed = test_seed();
+  SCOPED_TRACE(testing::Message() << "seed " << seed << " (CLINKER_TEST_SEED)");
+  const MorrellChargeShape truth{230 * kPi / 180, 45 * kPi / 180, 1.45, 0.85};
+  const double rm = 2.2, length = 0.3, speed = 1.59;
+  ChargeFrame f = sector_charge(truth, rm, length, 0.6, 0.0375, speed, seed);
+  std::mt19937_64 rng(seed + 1);
+  std::normal_distribution<double> scatter(0, 0.3 * speed * rm);
+  for (std::size_t i = 0; i < f.mass.size(); ++i) {
+    const double x = f.position[i].x, y = f.position[i].y, r = std::hypot(x, y);
+    const double dv = scatter(rng);  // along the tangent
+    f.velocity[i].x += -dv * y / r;
+    f.velocity[i].y += dv * x / r;
+  }
+  const ChargeShape s = measure_charge_shape(f, {rm, length, speed, 0.6});
+  EXPECT_GT(s.speed_profile_r2, 0.99);
+  // The scatter moves the fitted r_0 by 0.017 m rms (100 seeds, largest 0.054 m): 0.08 m is 4.7σ.
+  EXPECT_NEAR(s.morrell.zero_speed_factor * s.morrell.inner_radius,
+              truth.zero_speed_factor * truth.inner_radius, 0.08);
+}
+
 TEST(ChargeShape, RefusesBadOptionsByName) {
   const ChargeFrame f =
       sector_charge({230 * kPi / 180, 45 * kPi / 180, 1.45, 0.85}, 2.2, 0.3, 0.6, 0.0375, 1.59, 1);
