@@ -102,7 +102,7 @@ clinker_cli_test(fragment_show_missing_impact EXIT 1
 # A figure into a directory that does not exist stops with the reason (it was a gnuplot warning
 # and exit 0, no figure).
 clinker_cli_test(mill_show_figure_in_missing_directory EXIT 1
-  MATCH "/nonexistent/spectra.dat: cannot write the figure: /nonexistent is not a directory"
+  MATCH "/nonexistent/spectra.svg: cannot write the figure: /nonexistent is not a directory"
   ARGS mill show ${PROJECT_SOURCE_DIR}/data/spectra/p6_400rpm.h5 -o /nonexistent/spectra.svg)
 
 # clinker predict (issue #8): the shipped examples run and report; bad input fails clearly.

@@ -20,12 +20,16 @@ std::string gnuplot_quote(const std::filesystem::path& path) {
   return out + "'";
 }
 
-std::ofstream open_figure_file(const std::filesystem::path& path) {
+void check_figure_directory(const std::filesystem::path& path) {
   const std::filesystem::path dir = path.parent_path();
   if (!dir.empty() && !std::filesystem::is_directory(dir)) {
     throw FileError(fmt::format("{}: cannot write the figure: {} is not a directory", path.string(),
                                 dir.string()));
   }
+}
+
+std::ofstream open_figure_file(const std::filesystem::path& path) {
+  check_figure_directory(path);
   std::ofstream out(path);
   if (!out) throw FileError(fmt::format("{}: cannot write the figure's file", path.string()));
   return out;

@@ -18,6 +18,10 @@ bool run_gnuplot(const std::filesystem::path& script);
 // stops with a clear error instead of leaving gnuplot to fail with a warning.
 std::ofstream open_figure_file(const std::filesystem::path& path);
 
+// The directory check of open_figure_file alone, for a command to make before its work, so that
+// it fails early without creating a file.
+void check_figure_directory(const std::filesystem::path& path);
+
 // Quotes a path for a gnuplot string literal ('...', with ' doubled).
 std::string gnuplot_quote(const std::filesystem::path& path);
 

@@ -170,7 +170,6 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   const Arc arc = arc_at_the_shell(g, o);
   ChargeShape s;
   s.angle_resolution = g.da;
-  s.radial_bin = g.dr;
   const double toe = (arc.bottom - arc.back) * g.da;              // unwrapped, may be < 0
   const double shoulder = (arc.bottom + arc.forward + 1) * g.da;  // unwrapped, may be > 2π
   s.morrell.toe_angle = toe < 0 ? toe + kTwoPi : toe;
@@ -219,8 +218,10 @@ ChargeShape measure_charge_shape(const ChargeFrame& f, const ChargeShapeOptions&
   // granular temperature) holds near 0.9 even for a straight profile (chamber 1).
   const double mean_speed = sv / sw;
   double residual = 0, total = 0;
-  for (RadialSpeed& bin : bins) {
+  for (std::size_t k = 0; k < bins.size(); ++k) {
+    RadialSpeed& bin = bins[k];
     if (!(bin.mass > 0)) continue;
+    bin.bin = static_cast<int>(k);
     bin.radius /= bin.mass;
     bin.speed /= bin.mass;
     s.speed_profile.push_back(bin);

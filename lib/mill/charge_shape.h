@@ -55,6 +55,7 @@ struct ChargeShapeOptions {
 // One radial bin of the charge's speed profile: the mass-weighted mean radius and tangential
 // speed of the particles of the charge's cells in that bin (all angles of the sector).
 struct RadialSpeed {
+  int bin = 0;        // counted inwards from the shell: the same grid in every frame
   double radius = 0;  // m
   double mass = 0;    // kg
   double speed = 0;   // m/s, positive in the shell's sense
@@ -71,7 +72,6 @@ struct ChargeShape {
   // r_0 too high.
   double speed_profile_r2 = 0;
   std::vector<RadialSpeed> speed_profile;
-  double radial_bin = 0;        // m: the radial bins' width (the option, or its default)
   double angle_resolution = 0;  // rad: the bin width, the toe and shoulder's resolution
   // m: the horizontal offset x_c of the whole charge's centre of mass from the axis, towards the
   // rising side. At steady state the shell's torque balances the weight's, so the power per

@@ -261,7 +261,7 @@ TEST(ChargeShape, ABentSpeedProfileIsSeenInItsR2AndBins) {
     f.velocity[i] = {-v * y / r, v * x / r, 0};
   }
   const ChargeShape s = measure_charge_shape(f, {rm, length, speed, 0.6});
-  EXPECT_LT(s.speed_profile_r2, 0.9);
+  EXPECT_LT(s.speed_profile_r2, 0.9);  // 0.62 at seed 1; the cement chambers read 0.996-0.998
   EXPECT_GT(s.morrell.zero_speed_factor * s.morrell.inner_radius, truth.inner_radius);
   int rigid_bins = 0;
   for (const RadialSpeed& bin : s.speed_profile) {

@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 #include <optional>
+#include <sstream>
 
 #include "cli/command.h"
 #include "core/error.h"
@@ -121,10 +122,6 @@ std::optional<mill::ChargeShape> read_charge_shape(const h5::Reader& r) {
   s.shell_slip = one("/charge_shape/shell_slip", "1");
   s.charge_fraction = one("/charge_shape/charge_fraction", "1");
   s.bed_density = one("/charge_shape/bed_density", "kg/m^3");
-  // Since the twentieth session; NaN in files before it.
-  s.speed_profile_r2 = r.contains("/charge_shape/speed_profile_r2")
-                           ? one("/charge_shape/speed_profile_r2", "1")
-                           : std::numeric_limits<double>::quiet_NaN();
   return s;
 }
 
@@ -409,7 +406,8 @@ void show(const ShowOptions& o) {
   std::filesystem::path stem = svg.parent_path() / svg.stem();
   std::filesystem::path data = stem.string() + ".dat";
   std::filesystem::path script = stem.string() + ".gp";
-  std::ofstream dat = open_figure_file(data);
+  check_figure_directory(svg);  // before any input is read; the files are written at the end
+  std::ostringstream dat;
   std::cout << fmt::format("  {:<36}{:>10}{:>10}{:>12}{:>12}{:>12}{:>12}\n", "file", "kind",
                            "speed rpm", "peak E [J]", "mean E [J]", "coll/s", "W/t balls");
   std::string plots;
@@ -468,7 +466,7 @@ void show(const ShowOptions& o) {
     }
   }
   for (const auto& [label, check] : drums) std::cout << mill::power_check_line(label, check);
-  dat.close();
+  open_figure_file(data) << dat.str();
   std::ofstream gp = open_figure_file(script);
   gp << "set terminal svg size 800,500 dynamic\nset output " << gnuplot_quote(svg) << "\n"
      << "set logscale xy\nset format x '10^{%L}'\nset format y '10^{%L}'\n"
@@ -660,11 +658,11 @@ struct ShapeOptions {
 };
 
 // Adds one frame's binned speed profile to sums over frames (m, m r, m v per radial bin, the
-// bins counted from the shell): frames share the grid, so a bin's index is its mean radius's.
-void pool_speed_profile(const std::vector<mill::RadialSpeed>& frame, double shell_radius,
-                        double radial_bin, std::vector<mill::RadialSpeed>& sums) {
+// bins counted from the shell; the frames share the grid).
+void pool_speed_profile(const std::vector<mill::RadialSpeed>& frame,
+                        std::vector<mill::RadialSpeed>& sums) {
   for (const mill::RadialSpeed& b : frame) {
-    const auto k = static_cast<std::size_t>(std::floor((shell_radius - b.radius) / radial_bin));
+    const auto k = static_cast<std::size_t>(b.bin);
     if (sums.size() <= k) sums.resize(k + 1);
     sums[k].mass += b.mass;
     sums[k].radius += b.mass * b.radius;
@@ -696,12 +694,12 @@ void shape(const ShapeOptions& o) {
   }
   std::sort(files.begin(), files.end());
   if (files.empty()) throw FileError(fmt::format("{}: no charge_*.vtk frames", o.frames));
-  // The profile figure's files, opened before the frames are read so that a bad -o stops first.
+  // The profile figure's place, checked before the frames are read so that a bad -o stops
+  // first; its files are written at the end, so a failure leaves none.
   const std::filesystem::path svg = o.output;
   const std::filesystem::path stem = svg.parent_path() / svg.stem();
   const std::filesystem::path data = stem.string() + ".dat", script = stem.string() + ".gp";
-  std::ofstream dat = open_figure_file(data);
-  std::ofstream gp = open_figure_file(script);
+  check_figure_directory(svg);
   mill::ChargeShapeOptions opt = o.shape;
   opt.shell_radius = 0.5 * diameter;
   opt.slice_length = length;
@@ -775,8 +773,12 @@ void shape(const ShapeOptions& o) {
          s.charge_fraction, s.morrell.zero_speed_factor * s.morrell.inner_radius, s.shell_slip,
          check.morrell->shape.inner_radius, check.morrell->shape.zero_speed_factor, morrell,
          mill::kStandardGravity * std::abs(speed) * s.centre_of_mass_offset, s.speed_profile_r2});
-    pool_speed_profile(s.speed_profile, 0.5 * diameter, s.radial_bin, pooled);
+    pool_speed_profile(s.speed_profile, pooled);
     print_row(file.filename().string(), rows.back(), kDeg);
+  }
+  if (rows.empty()) {
+    throw ConfigError(fmt::format("clinker mill shape: none of the {} frames in {} has a shape",
+                                  files.size(), o.frames));
   }
   // Each column's mean and frame-to-frame deviation (the toe and shoulder as angles).
   std::array<double, kColumns> mean{}, sd{};
@@ -785,10 +787,6 @@ void shape(const ShapeOptions& o) {
     for (const auto& row : rows) column.push_back(row[k]);
     const mill::FrameMean fm = mill::frame_mean(column, k < 2);
     mean[k] = fm.mean, sd[k] = fm.sd;
-  }
-  if (rows.empty()) {
-    throw ConfigError(fmt::format("clinker mill shape: none of the {} frames in {} has a shape",
-                                  files.size(), o.frames));
   }
   if (unmeasured > 0) {
     std::cout << fmt::format("  {} of {} frames have no shape and are left out\n", unmeasured,
@@ -818,6 +816,7 @@ void shape(const ShapeOptions& o) {
   double pooled_mass = 0;
   for (const mill::RadialSpeed& b : pooled) pooled_mass += b.mass;
   // The figure's data beside it (r, v_θ and the line, in units of Ω r_m), and its script.
+  std::ofstream dat = open_figure_file(data);
   dat << "# " << o.spectrum << ", " << files.size()
       << " frames: r [m], v_theta / (Omega r_m), the mean line\n";
   for (const mill::RadialSpeed& b : pooled) {
@@ -829,6 +828,7 @@ void shape(const ShapeOptions& o) {
     dat << fmt::format("{:.6g} {:.6g} {:.6g}\n", r_bin, v, line);
   }
   dat.close();
+  std::ofstream gp = open_figure_file(script);
   gp << "set terminal svg size 700,500 dynamic\nset output " << gnuplot_quote(svg) << "\n"
      << "set xlabel 'radius r [m]'\nset ylabel 'tangential speed v_θ / (Ω r_m)'\n"
      << "set grid\nset key bottom right noenhanced\nset xrange [0:" << rm << "]\n"
