@@ -1,6 +1,6 @@
 # clinker::mill: mill geometries, collision energy spectra, empirical mill relations.
 add_library(clinker_mill spectrum.cc spectrum_peaks.cc spectrum_match.cc power_correlation.cc
-  charge_shape.cc power_check.cc mill_config.cc mill_model.cc mill_run.cc mill_checkpoint.cc
+  charge_shape.cc charge_shape_series.cc power_check.cc mill_config.cc mill_model.cc mill_run.cc mill_checkpoint.cc
   snapshots.cc stl.cc mesh_liner.cc liner_mesh.cc)
 add_library(clinker::mill ALIAS clinker_mill)
 target_include_directories(clinker_mill PUBLIC ${PROJECT_SOURCE_DIR}/lib)

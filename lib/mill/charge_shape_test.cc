@@ -1,6 +1,7 @@
 // Morrell's net power against its defining integrals, and the charge-shape measurement on
 // synthetic charges whose shape is known.
 #include "mill/charge_shape.h"
+#include "mill/charge_shape_series.h"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -332,6 +333,37 @@ TEST(ChargeShape, StaticBedReadingConservesTheFillingsAreaAndTheZeroSpeedRadius)
   // The bed of a drum: its ball mass over J π r_m² L.
   EXPECT_NEAR(drum_bed_density(0.6 * 7850 * 0.3 * kPi * rm * rm * 0.3, 0.3, diameter, 0.3),
               0.6 * 7850, 1e-9);
+}
+
+// Two frames whose means are known: the toe on both sides of 0° averages to 0°, not 180°; z is
+// the mean r_0 over the mean r_i (0.9 here, where the mean of the frames' z is 0.9025); the
+// pooled profile is mass-weighted per bin, with the mean mass per frame.
+TEST(ChargeShapeSeries, AveragesAnglesAcrossZeroZAsARatioOfMeansAndPoolsTheProfile) {
+  auto frame = [](double toe_deg, double ri, double r0, double v_outer, double m_outer) {
+    ChargeShape s;
+    s.morrell = {toe_deg * kPi / 180, 0.5, ri, r0 / ri};
+    s.shell_slip = 0.9;
+    s.speed_profile = {{0, 2.1, m_outer, v_outer}, {2, 1.9, 1.0, 0.5}};
+    return s;
+  };
+  ChargeShapeSeries series;
+  series.add(frame(355, 1.2, 1.0, 3.0, 1.0));
+  series.add(frame(5, 1.0, 0.98, 1.0, 3.0));
+  series.skip("charge shape: too few particles in the charge");
+  EXPECT_EQ(series.frames(), 2);
+  EXPECT_EQ(series.skipped(), 1);
+  const ChargeShape m = series.mean();
+  EXPECT_NEAR(std::remainder(m.morrell.toe_angle, 2 * kPi), 0.0, 1e-12);
+  EXPECT_GE(m.morrell.toe_angle, 0.0);  // back in [0, 2π)
+  EXPECT_NEAR(m.morrell.inner_radius, 1.1, 1e-12);
+  EXPECT_NEAR(m.morrell.zero_speed_factor, 0.99 / 1.1, 1e-12);
+  EXPECT_NEAR(m.shell_slip, 0.9, 1e-12);
+  ASSERT_EQ(m.speed_profile.size(), 2u);
+  EXPECT_EQ(m.speed_profile[0].bin, 0);
+  EXPECT_NEAR(m.speed_profile[0].speed, (3.0 * 1 + 1.0 * 3) / 4, 1e-12);
+  EXPECT_NEAR(m.speed_profile[0].mass, 2.0, 1e-12);  // (1 + 3) / 2 frames
+  EXPECT_EQ(m.speed_profile[1].bin, 2);
+  EXPECT_NEAR(m.speed_profile[1].speed, 0.5, 1e-12);
 }
 
 }  // namespace

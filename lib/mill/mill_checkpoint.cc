@@ -59,6 +59,7 @@ std::shared_ptr<dem::CheckpointState> make_run_checkpoint_state(
     for (const auto& per_mode : s.histograms) {
       for (const Histogram& h : per_mode) save_histogram(out, h);
     }
+    result.charge_shape.save(out);
   };
   auto restore = [&](dem::CheckpointReader& in) {
     loop.sampling = in.get<uint8_t>() != 0;
@@ -88,11 +89,13 @@ std::shared_ptr<dem::CheckpointState> make_run_checkpoint_state(
       for (Histogram& h : per_mode) restore_histogram(in, h, s.bin_edges.size() - 1);
     }
     spectrum.resume(s);
+    result.charge_shape.restore(in);
   };
   // Version 2: the largest overlap per pair kind after the overall one. Version 3: `dissipated`
   // is the sampled records' totals minus the lives at the sample's start (version 2 summed each
-  // step's dissipation), so a version-2 state is refused.
-  return std::make_shared<dem::FunctionCheckpointState>(kRunCheckpointName, 3, save, restore);
+  // step's dissipation), so a version-2 state is refused. Version 4: the charge-shape frames
+  // measured so far, at the end.
+  return std::make_shared<dem::FunctionCheckpointState>(kRunCheckpointName, 4, save, restore);
 }
 
 }  // namespace clinker::mill

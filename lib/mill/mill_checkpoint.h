@@ -1,6 +1,7 @@
 // The mill run's part of the engine's checkpoint (section "mill.run"; docs/mill.md,
 // "Checkpoints"): where the run loop is, the spectrum and power sums so far, the ledger
-// consumer's memory of split contacts, and the snapshot frames written. Internal to run_mill.
+// consumer's memory of split contacts, the snapshot frames written and the charge-shape frames
+// measured. Internal to run_mill.
 #pragma once
 
 #include <cstdint>

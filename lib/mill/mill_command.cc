@@ -20,6 +20,7 @@
 #include "core/sha256.h"
 #include "core/units.h"
 #include "dem/checkpoint.h"
+#include "mill/charge_shape_series.h"
 #include "mill/liner_mesh.h"
 #include "mill/mill_config.h"
 #include "mill/mill_model.h"
@@ -50,33 +51,12 @@ void write_scalar(h5::Writer& w, std::string_view name, double value, std::strin
   w.write(name, v, units);
 }
 
-// The charge shape of a drum at the end of its run (docs/mill.md, "Morrell's net power"); none
-// for the planetary mill, or when the charge has no shape Morrell's model describes (a
-// centrifuging drum): a warning then, the run's results stand.
-std::optional<mill::ChargeShape> final_charge_shape(const mill::MillModel& m,
-                                                    const mill::MillConfig& c) {
-  if (m.kind != "drum") return std::nullopt;
-  // The ball charge's shape: clinker, when there is any, rides in its voids.
-  const auto& p = m.simulation->particles();
-  mill::ChargeFrame frame;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    if (p.group[i] != mill::kBallGroup) continue;
-    frame.position.push_back(p.position[i]);
-    frame.velocity.push_back(p.velocity[i]);
-    frame.radius.push_back(p.radius[i]);
-    frame.mass.push_back(p.mass[i]);
-  }
-  mill::ChargeShapeOptions o;
-  o.shell_radius = 0.5 * m.diameter;
-  o.slice_length = m.length;
-  o.shell_speed = m.speed;
-  o.bed_packing = 1.0 - c.drum.bed_porosity;
-  try {
-    return mill::measure_charge_shape(frame, o);
-  } catch (const ConfigError& e) {
-    spdlog::warn("mill: no charge shape measured at the end of the run: {}", e.what());
-    return std::nullopt;
-  }
+// The mean charge shape of a drum's run (docs/mill.md, "Morrell's net power"): none for the
+// planetary mill, or when no frame had a shape Morrell's model describes (a centrifuging drum;
+// run_mill has warned, the run's results stand).
+std::optional<mill::ChargeShape> run_charge_shape(const mill::MillRunResult& r) {
+  if (r.charge_shape.frames() == 0) return std::nullopt;
+  return r.charge_shape.mean();
 }
 
 // A drum's interstitial filling U: the clinker's bed (at the ball bed's porosity φ) over the
@@ -87,7 +67,8 @@ double void_filling(const mill::MillModel& m, const mill::MillConfig& c) {
          (c.drum.bed_porosity * m.ball_mass / c.balls.density);
 }
 
-void write_charge_shape(h5::Writer& w, const mill::ChargeShape& s) {
+void write_charge_shape(h5::Writer& w, const mill::ChargeShape& s, int frames) {
+  write_scalar(w, "/charge_shape/frames", frames, "1");
   write_scalar(w, "/charge_shape/toe_angle", s.morrell.toe_angle, "rad");
   write_scalar(w, "/charge_shape/shoulder_angle", s.morrell.shoulder_angle, "rad");
   write_scalar(w, "/charge_shape/angle_resolution", s.angle_resolution, "rad");
@@ -183,7 +164,7 @@ void write_mill_file(const std::string& path, const std::string& resolved,
   write_scalar(w, "/run/steady", r.steady ? 1.0 : 0.0, "1");
   write_scalar(w, "/run/particle_steps_per_second", r.particle_steps_per_second, "1/s");
   w.attribute("/run/particle_steps_per_second", "volatile", "true");  // a timing, not a result
-  if (shape) write_charge_shape(w, *shape);
+  if (shape) write_charge_shape(w, *shape, r.charge_shape.frames());
   mill::write_spectrum(w, r.spectrum);
   w.commit();
 }
@@ -220,7 +201,10 @@ void print_summary(const mill::MillModel& m, const mill::MillConfig& c,
       "power: walls {:.4g} W, contact dissipation {:.4g} W ({}); {:.4g} W per kg of balls\n",
       r.power_mean, r.dissipation_mean, apart, r.power_mean / m.ball_mass);
   if (m.kind == "drum") {
-    if (shape) std::cout << mill::charge_shape_line("final state: ", *shape, m.speed);
+    if (shape) {
+      std::cout << mill::charge_shape_line(
+          fmt::format("mean of {} frames: ", r.charge_shape.frames()), *shape, m.speed);
+    }
     std::cout << mill::power_check_line(
         "", mill::drum_power_check(m.diameter, m.length, m.speed, m.filling_fraction,
                                    m.critical_fraction, c.balls.diameter_max, r.power_mean,
@@ -298,7 +282,7 @@ void run(const RunOptions& o) {
   const dem::CheckpointSchedule checkpoint =
       checkpoint_schedule(o, doc.resolved_toml(), model.simulation->options().dt);
   mill::MillRunResult r = mill::run_mill(model, c.run, o.snapshots, checkpoint);
-  const std::optional<mill::ChargeShape> shape = final_charge_shape(model, c);
+  const std::optional<mill::ChargeShape> shape = run_charge_shape(r);
   write_mill_file(o.output, doc.resolved_toml(), c, model, r, shape);
   if (checkpoint.writes()) std::filesystem::remove(checkpoint.path);
   print_summary(model, c, r, shape);
@@ -428,8 +412,16 @@ void show(const ShowOptions& o) {
                              s.energy_weighted_mean(mode, kAllKinds), freq,
                              s.total_power(mode) / tonnes);
     if (kind == "drum") {
+      // Files before 2026-12-25 measured the shape on the final state alone.
+      std::string drum_label = std::filesystem::path(input).filename().string();
+      if (r.contains("/charge_shape/frames")) {
+        drum_label += fmt::format(" (charge shape: mean of {:.0f} frames)",
+                                  r.read("/charge_shape/frames", "1").at(0));
+      } else if (r.contains("/charge_shape/toe_angle")) {
+        drum_label += " (charge shape: the final frame)";
+      }
       drums.emplace_back(
-          std::filesystem::path(input).filename().string() + ": ",
+          drum_label + ": ",
           mill::drum_power_check(
               r.read("/mill/diameter", "m").at(0), r.read("/mill/length", "m").at(0),
               r.read("/mill/speed", "rad/s").at(0), r.read("/mill/filling_fraction", "1").at(0),
@@ -659,17 +651,6 @@ struct ShapeOptions {
 
 // Adds one frame's binned speed profile to sums over frames (m, m r, m v per radial bin, the
 // bins counted from the shell; the frames share the grid).
-void pool_speed_profile(const std::vector<mill::RadialSpeed>& frame,
-                        std::vector<mill::RadialSpeed>& sums) {
-  for (const mill::RadialSpeed& b : frame) {
-    const auto k = static_cast<std::size_t>(b.bin);
-    if (sums.size() <= k) sums.resize(k + 1);
-    sums[k].mass += b.mass;
-    sums[k].radius += b.mass * b.radius;
-    sums[k].speed += b.mass * b.speed;
-  }
-}
-
 // `clinker mill shape spectrum.h5 DIR`: the charge shape of a drum in Morrell's terms from the
 // run's snapshots (DIR/charge_*.vtk, `clinker mill run --snapshots DIR`), frame by frame, with
 // the mean and the frame-to-frame spread, and Morrell's net power of the mean shape beside the
@@ -730,13 +711,11 @@ void shape(const ShapeOptions& o) {
         row_format, fmt::make_format_args(label, v[0] * deg, v[1] * deg, v[2], v[3], v[4], v[5],
                                           v[6], v[7], v[8], v[9], v[10], v[11]));
   };
-  // The speed profile pooled over the frames, per radial bin from the shell (by bin index: the
-  // grid is the same in every frame): sums of m, m r, m v.
-  std::vector<mill::RadialSpeed> pooled;
+  // The frames' mean shape and their speed profile pooled (as `mill run` takes them).
+  mill::ChargeShapeSeries series;
   constexpr double kDeg = 180 / std::numbers::pi;
   std::vector<std::array<double, kColumns>> rows;
-  int outside = 0;     // frames outside Morrell's model
-  int unmeasured = 0;  // frames without a shape
+  int outside = 0;  // frames outside Morrell's model
   std::string why_outside;
   for (const auto& file : files) {
     // The balls' shape, as `mill run` measures it: clinker, when there is any, rides in their
@@ -754,7 +733,7 @@ void shape(const ShapeOptions& o) {
       s = mill::measure_charge_shape(f, opt);
     } catch (const ConfigError& e) {
       std::cout << fmt::format("  {:<20} no shape: {}\n", file.filename().string(), e.what());
-      ++unmeasured;
+      series.skip(e.what());
       continue;
     }
     const mill::DrumPowerCheck check = mill::drum_power_check(
@@ -773,7 +752,7 @@ void shape(const ShapeOptions& o) {
          s.charge_fraction, s.morrell.zero_speed_factor * s.morrell.inner_radius, s.shell_slip,
          check.morrell->shape.inner_radius, check.morrell->shape.zero_speed_factor, morrell,
          mill::kStandardGravity * std::abs(speed) * s.centre_of_mass_offset, s.speed_profile_r2});
-    pool_speed_profile(s.speed_profile, pooled);
+    series.add(s);
     print_row(file.filename().string(), rows.back(), kDeg);
   }
   if (rows.empty()) {
@@ -788,8 +767,8 @@ void shape(const ShapeOptions& o) {
     const mill::FrameMean fm = mill::frame_mean(column, k < 2);
     mean[k] = fm.mean, sd[k] = fm.sd;
   }
-  if (unmeasured > 0) {
-    std::cout << fmt::format("  {} of {} frames have no shape and are left out\n", unmeasured,
+  if (series.skipped() > 0) {
+    std::cout << fmt::format("  {} of {} frames have no shape and are left out\n", series.skipped(),
                              files.size());
   }
   if (outside > 0) {
@@ -799,11 +778,7 @@ void shape(const ShapeOptions& o) {
   }
   print_row("mean", mean, kDeg);
   print_row("sd (frame to frame)", sd, kDeg);
-  mill::ChargeShape mean_shape;
-  mean_shape.morrell = {mean[0], mean[1], mean[2], mean[5] / mean[2]};
-  mean_shape.bed_density = mean[3];
-  mean_shape.charge_fraction = mean[4];
-  mean_shape.shell_slip = mean[6];
+  const mill::ChargeShape mean_shape = series.mean();
   std::cout << mill::power_check_line(
       "mean shape: ", mill::drum_power_check(diameter, length, speed, filling, critical_fraction,
                                              top_ball, power, ball_mass, mean_shape));
@@ -814,14 +789,13 @@ void shape(const ShapeOptions& o) {
       "  {:>8}{:>12}{:>10}{:>10}\n",
       std::abs(speed) * rm, "r [m]", "mass share", "v_θ", "line");
   double pooled_mass = 0;
-  for (const mill::RadialSpeed& b : pooled) pooled_mass += b.mass;
+  for (const mill::RadialSpeed& b : mean_shape.speed_profile) pooled_mass += b.mass;
   // The figure's data beside it (r, v_θ and the line, in units of Ω r_m), and its script.
   std::ofstream dat = open_figure_file(data);
   dat << "# " << o.spectrum << ", " << files.size()
       << " frames: r [m], v_theta / (Omega r_m), the mean line\n";
-  for (const mill::RadialSpeed& b : pooled) {
-    if (!(b.mass > 0)) continue;
-    const double r_bin = b.radius / b.mass, v = b.speed / b.mass / (std::abs(speed) * rm);
+  for (const mill::RadialSpeed& b : mean_shape.speed_profile) {
+    const double r_bin = b.radius, v = b.speed / (std::abs(speed) * rm);
     const double line = slip * (r_bin - r0) / (rm - r0);
     std::cout << fmt::format("  {:>8.3f}{:>12.3f}{:>10.3f}{:>10.3f}\n", r_bin, b.mass / pooled_mass,
                              v, line);

@@ -292,6 +292,12 @@ MillModel build_drum(const MillConfig& c) {
   m.critical_fraction = g.critical_fraction;
   m.filling_fraction = g.filling_fraction;
   m.revolution_period = 2 * kPi / g.speed;
+  ChargeShapeOptions shape;
+  shape.shell_radius = 0.5 * g.diameter;
+  shape.slice_length = g.slice_length;
+  shape.shell_speed = g.speed;
+  shape.bed_packing = 1.0 - g.bed_porosity;
+  m.charge_shape = shape;
   const double R = 0.5 * g.diameter;
   m.contact_duration = shortest_contact(c, std::abs(g.speed) * R);
   if (g.slice_length < 2.0 * c.balls.diameter_max) {

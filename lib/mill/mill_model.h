@@ -10,10 +10,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 
 #include "dem/simulation.h"
+#include "mill/charge_shape.h"
 #include "mill/mesh_liner.h"
 #include "mill/mill_config.h"
 
@@ -40,6 +42,9 @@ struct MillModel {
   // liner = "stl": the mesh wall (a contributor of the simulation); its loads and dissipation
   // count with the walls'.
   std::shared_ptr<MeshLiner> mesh_liner;
+  // Drums: how run_mill measures the ball charge's shape in Morrell's terms while it samples
+  // (the shell, the slice and the bed's packing); none for the planetary mill.
+  std::optional<ChargeShapeOptions> charge_shape;
   // Wall power (W), walls and mesh liner together.
   double wall_power() const;
   // What the contacts in force have dissipated so far in their lives (J), the engine's

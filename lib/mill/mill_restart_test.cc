@@ -1,9 +1,11 @@
 // Mill checkpoints: a run interrupted at checkpoints (one in the warm-up, one while sampling) and
-// continued from them gives bitwise the spectrum, powers and charge of the uninterrupted run.
+// continued from them gives bitwise the spectrum, powers, charge and charge shape of the
+// uninterrupted run.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <string>
@@ -125,6 +127,23 @@ TEST(MillRestart, ContinuesBitForBitFromCheckpointsInTheWarmUpAndTheSampling) {
     }
   }
   EXPECT_TRUE(same_bits(charge_by_id(straight_model), charge_by_id(m)));
+  // The charge-shape frames measured before the checkpoint came back with it: 0.3 revolutions
+  // sampled at 16 frames a revolution make 5, and their mean is bitwise the same.
+  EXPECT_EQ(straight.charge_shape.frames() + straight.charge_shape.skipped(),
+            std::llround(std::floor(0.3 * kShapeFramesPerRevolution)));
+  EXPECT_EQ(resumed.charge_shape.frames(), straight.charge_shape.frames());
+  EXPECT_EQ(resumed.charge_shape.skipped(), straight.charge_shape.skipped());
+  ASSERT_GT(straight.charge_shape.frames(), 1);
+  const ChargeShape a = straight.charge_shape.mean(), b = resumed.charge_shape.mean();
+  EXPECT_EQ(a.morrell.toe_angle, b.morrell.toe_angle);
+  EXPECT_EQ(a.morrell.shoulder_angle, b.morrell.shoulder_angle);
+  EXPECT_EQ(a.morrell.inner_radius, b.morrell.inner_radius);
+  EXPECT_EQ(a.morrell.zero_speed_factor, b.morrell.zero_speed_factor);
+  EXPECT_EQ(a.speed_profile_r2, b.speed_profile_r2);
+  ASSERT_EQ(a.speed_profile.size(), b.speed_profile.size());
+  for (std::size_t k = 0; k < a.speed_profile.size(); ++k) {
+    EXPECT_EQ(a.speed_profile[k].speed, b.speed_profile[k].speed) << k;
+  }
   fs::remove(path);
 }
 

@@ -29,6 +29,19 @@ PairKind pair_kind(int group_a, int group_b) {
   return PairKind::kBallClinker;
 }
 
+// The ball charge of a drum, for its shape: clinker, when there is any, rides in its voids.
+ChargeFrame ball_frame(const dem::Particles& p) {
+  ChargeFrame frame;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (p.group[i] != kBallGroup) continue;
+    frame.position.push_back(p.position[i]);
+    frame.velocity.push_back(p.velocity[i]);
+    frame.radius.push_back(p.radius[i]);
+    frame.mass.push_back(p.mass[i]);
+  }
+  return frame;
+}
+
 // The last checkpoint whose state was checked finite (step < 0: none yet).
 struct GoodCheckpoint {
   std::filesystem::path path;
@@ -145,6 +158,17 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     snapshot_every = std::max<int64_t>(
         1, std::llround(static_cast<double>(steps_per_rev) / snapshot_options.per_revolution));
   }
+  // The charge's shape while sampling (drums), each frame into the run's series; a frame with no
+  // shape Morrell's model describes (a centrifuging drum) is counted and said once at the end.
+  const int64_t shape_every = std::max<int64_t>(
+      1, std::llround(static_cast<double>(steps_per_rev) / kShapeFramesPerRevolution));
+  auto measure_shape = [&] {
+    try {
+      result.charge_shape.add(measure_charge_shape(ball_frame(particles), *model.charge_shape));
+    } catch (const ConfigError& e) {
+      result.charge_shape.skip(e.what());
+    }
+  };
   sim.add_checkpoint_state(
       make_run_checkpoint_state(loop, result, spectrum, continuing, snapshots));
   struct Unregister {  // the state refers to this function's locals
@@ -259,6 +283,7 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
       next_end = revolution_end(++next_revolution);
     }
     if (snapshots && (s + 1) % snapshot_every == 0) snapshots->write(sim);
+    if (model.charge_shape && (s + 1) % shape_every == 0) measure_shape();
     if ((s + 1) % 1000 == 0) {
       check_finite();
       progress.advance(1000);
@@ -266,6 +291,14 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     if (loop.step < sample_steps) maybe_checkpoint();
   }
   check_finite();
+  if (model.charge_shape) {
+    ChargeShapeSeries& shape = result.charge_shape;
+    if (shape.frames() + shape.skipped() == 0) measure_shape();  // a sample shorter than a frame
+    if (shape.skipped() > 0) {
+      spdlog::warn("mill: {} of {} charge-shape frames have no shape and are left out: {}",
+                   shape.skipped(), shape.frames() + shape.skipped(), shape.last_skip_reason());
+    }
+  }
   const double work = loop.work, dissipated = loop.dissipated + model.live_dissipation();
   if (snapshots) {
     snapshots->finish();

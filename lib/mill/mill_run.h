@@ -1,5 +1,5 @@
 // Runs a mill model: warm-up to a steady state, then sampling of the collision ledger into
-// spectra and of the wall loads into the mill power.
+// spectra, of the wall loads into the mill power and (drums) of the charge's shape.
 //
 // Steady state: the power the walls put into the charge, averaged over each revolution, changes
 // by less than `power_tolerance` between two consecutive revolutions (after at least
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dem/checkpoint.h"
+#include "mill/charge_shape_series.h"
 #include "mill/mill_config.h"
 #include "mill/mill_model.h"
 #include "mill/spectrum.h"
@@ -36,7 +37,15 @@ struct MillRunResult {
   double wall_seconds = 0;  // run time
   double particle_steps_per_second = 0;
   std::size_t snapshot_frames = 0;
+  // Drums: the ball charge's shape, measured kShapeFramesPerRevolution times a revolution while
+  // sampling (at least once, at the end).
+  ChargeShapeSeries charge_shape;
 };
+
+// Our choice: 16 frames a revolution, a frame every 22.5° of the shell's turn, so that a sample of
+// one revolution averages over 16 states of the cascade (one frame's Morrell power scatters by
+// ±5 % in chamber 1); a measurement costs one pass over the balls, far less than a step.
+inline constexpr double kShapeFramesPerRevolution = 16;
 
 // Snapshots of the charge while sampling (none when `directory` is empty).
 struct SnapshotOptions {

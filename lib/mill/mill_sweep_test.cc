@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 
+#include "core/h5.h"
 #include "core/h5_digest.h"
 
 namespace clinker::mill {
@@ -132,6 +133,16 @@ TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
             0)
       << out;
   EXPECT_NE(out.find("the speed line's R²"), std::string::npos) << out;
+  // The run's own shape is the mean over the sample's frames, 16 a revolution: 4 in a quarter
+  // (3 if the frame interval rounds up), and the file says how many.
+  const auto mean_at = out.find("mean of ");
+  ASSERT_NE(mean_at, std::string::npos) << out;
+  const int shape_frames = std::stoi(out.substr(mean_at + 8));
+  EXPECT_GE(shape_frames, 3) << out;
+  EXPECT_LE(shape_frames, 4) << out;
+  EXPECT_EQ(out.find(" frames: charge shape: toe", mean_at), out.find(' ', mean_at + 8)) << out;
+  EXPECT_EQ(h5::Reader(spectrum.string(), "clinker.spectrum", 1).read("/charge_shape/frames", "1"),
+            std::vector<double>{double(shape_frames)});
   const fs::path figure = kDir / "profile.svg";
   ASSERT_EQ(run(std::string(CLINKER_EXE) + " mill shape " + spectrum.string() + " " +
                     frames.string() + " -o " + figure.string(),

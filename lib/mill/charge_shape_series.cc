@@ -1,0 +1,74 @@
+#include "mill/charge_shape_series.h"
+
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+namespace clinker::mill {
+
+void ChargeShapeSeries::add(const ChargeShape& s) {
+  const MorrellChargeShape& m = s.morrell;
+  rows_.push_back({m.toe_angle, m.shoulder_angle, m.inner_radius,
+                   m.zero_speed_factor * m.inner_radius, s.shell_slip, s.charge_fraction,
+                   s.bed_density, s.speed_profile_r2, s.centre_of_mass_offset, s.angle_resolution});
+  for (const RadialSpeed& b : s.speed_profile) {
+    const auto k = static_cast<std::size_t>(b.bin);
+    if (pooled_.size() <= k) pooled_.resize(k + 1);
+    pooled_[k].bin = b.bin;
+    pooled_[k].mass += b.mass;
+    pooled_[k].radius += b.mass * b.radius;
+    pooled_[k].speed += b.mass * b.speed;
+  }
+}
+
+void ChargeShapeSeries::skip(std::string why) {
+  ++skipped_;
+  why_ = std::move(why);
+}
+
+double ChargeShapeSeries::column_mean(int field) const {
+  std::vector<double> v;
+  v.reserve(rows_.size());
+  for (const Row& row : rows_) v.push_back(row[static_cast<std::size_t>(field)]);
+  return frame_mean(v, field < 2).mean;  // toe and shoulder are angles
+}
+
+ChargeShape ChargeShapeSeries::mean() const {
+  Row c{};
+  for (int k = 0; k < kFields; ++k) c[static_cast<std::size_t>(k)] = column_mean(k);
+  ChargeShape s;
+  // The mean of angles taken near the first frame's may have left [0, 2π).
+  constexpr double kTurn = 2 * std::numbers::pi;
+  s.morrell.toe_angle = c[0] - kTurn * std::floor(c[0] / kTurn);
+  s.morrell.shoulder_angle = c[1] - kTurn * std::floor(c[1] / kTurn);
+  s.morrell.inner_radius = c[2];
+  s.morrell.zero_speed_factor = c[3] / c[2];
+  s.shell_slip = c[4];
+  s.charge_fraction = c[5];
+  s.bed_density = c[6];
+  s.speed_profile_r2 = c[7];
+  s.centre_of_mass_offset = c[8];
+  s.angle_resolution = c[9];
+  const double n = static_cast<double>(rows_.size());
+  for (const RadialSpeed& b : pooled_) {
+    if (!(b.mass > 0)) continue;
+    s.speed_profile.push_back({b.bin, b.radius / b.mass, b.mass / n, b.speed / b.mass});
+  }
+  return s;
+}
+
+void ChargeShapeSeries::save(dem::CheckpointWriter& out) const {
+  out.vec(rows_);
+  out.vec(pooled_);
+  out.pod(skipped_);
+  out.string(why_);
+}
+
+void ChargeShapeSeries::restore(dem::CheckpointReader& in) {
+  in.vec(rows_);
+  in.vec(pooled_);
+  in.pod(skipped_);
+  why_ = in.string();
+}
+
+}  // namespace clinker::mill
