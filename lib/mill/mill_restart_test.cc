@@ -86,8 +86,9 @@ TEST(MillRestart, ContinuesBitForBitFromCheckpointsInTheWarmUpAndTheSampling) {
   ck.path = path;
   ck.every_steps = steps / 5;
   ck.identity = "drum test";
-  // Killed after every checkpoint and restarted from it, until one in the sampling has been
-  // taken; then run to the end.
+  // Killed after every checkpoint and restarted from it, until one past the middle of the
+  // sampling has been taken (the one at its start holds no charge-shape frame yet); then run to
+  // the end.
   ASSERT_LT(ck.every_steps, warmup_steps);
   int64_t killed_at = 0;
   ck.written = [&](const fs::path&) { throw Interrupted{}; };
@@ -98,7 +99,7 @@ TEST(MillRestart, ContinuesBitForBitFromCheckpointsInTheWarmUpAndTheSampling) {
   }
   EXPECT_EQ(killed_at, ck.every_steps);
   ck.restart = path;
-  while (killed_at <= warmup_steps) {  // restart until a checkpoint in the sampling is taken
+  while (killed_at <= warmup_steps + (steps - warmup_steps) / 2) {
     MillModel m = build_mill(c);
     EXPECT_THROW(run_mill(m, c.run, {}, ck), Interrupted);
     ASSERT_GT(m.simulation->step_count(), killed_at);
