@@ -353,16 +353,7 @@ AgglomerateResult run_agglomerate_grinding_aid(const MdSetup& setup, const Relax
   LammpsResult out = run_lammps({"agglomerate", setup.work_dir, deck}, setup.lammps);
   r.relax.lammps.add(out);
   r.wall_seconds = r.relax.wall_seconds + out.wall_seconds;
-  auto e = out.all("energy");
-  if (e.size() != 1 + r.shift_a.size()) {
-    throw MdError(fmt::format("{}: incomplete agglomerate output", out.log_path.string()));
-  }
-  thermal_energies(out, options, e, r);
-  r.apart_energy = e[0] * kEv;
-  for (size_t i = 1; i < e.size(); ++i) {
-    r.contact_energy.push_back(e[i] * kEv);
-    r.released.push_back((r.apart_energy - e[i] * kEv) / r.area);
-  }
+  read_agglomerate_energies(out, options, r);
   return r;
 }
 

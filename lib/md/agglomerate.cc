@@ -126,8 +126,10 @@ BlockAverage block_average(const std::vector<double>& block_means) {
   return a;
 }
 
-void thermal_energies(const LammpsResult& out, const AgglomerateOptions& options,
-                      std::vector<double>& e, AgglomerateResult& r) {
+// Replaces the minimised energies e (eV, apart first) by their NVT block means and fills
+// r.apart_energy_error and r.released_error (J/m^2); at 0 K only sets zero errors.
+static void thermal_energies(const LammpsResult& out, const AgglomerateOptions& options,
+                             std::vector<double>& e, AgglomerateResult& r) {
   if (options.temperature > 0) {
     auto blocks = out.all("block");
     const size_t nb = static_cast<size_t>(options.blocks);
@@ -147,6 +149,20 @@ void thermal_energies(const LammpsResult& out, const AgglomerateOptions& options
     }
   } else {
     r.released_error.assign(e.size() - 1, 0.0);
+  }
+}
+
+void read_agglomerate_energies(const LammpsResult& out, const AgglomerateOptions& options,
+                               AgglomerateResult& r) {
+  auto e = out.all("energy");
+  if (e.size() != 1 + r.shift_a.size()) {
+    throw MdError(fmt::format("{}: incomplete agglomerate output", out.log_path.string()));
+  }
+  thermal_energies(out, options, e, r);
+  r.apart_energy = e[0] * kEv;
+  for (size_t i = 1; i < e.size(); ++i) {
+    r.contact_energy.push_back(e[i] * kEv);
+    r.released.push_back((r.apart_energy - e[i] * kEv) / r.area);
   }
 }
 
@@ -219,16 +235,7 @@ AgglomerateResult run_agglomerate(const MdSetup& setup, const RelaxOptions& rela
   LammpsResult out = run_lammps({"agglomerate", setup.work_dir, deck}, setup.lammps);
   r.relax.lammps.add(out);
   r.wall_seconds = r.relax.wall_seconds + out.wall_seconds;
-  auto e = out.all("energy");
-  if (e.size() != 1 + r.shift_a.size()) {
-    throw MdError(fmt::format("{}: incomplete agglomerate output", out.log_path.string()));
-  }
-  thermal_energies(out, options, e, r);
-  r.apart_energy = e[0] * kEv;
-  for (size_t i = 1; i < e.size(); ++i) {
-    r.contact_energy.push_back(e[i] * kEv);
-    r.released.push_back((r.apart_energy - e[i] * kEv) / r.area);
-  }
+  read_agglomerate_energies(out, options, r);
   return r;
 }
 

@@ -58,9 +58,11 @@ struct LammpsResult;
 // nvt_blocks for a slab pair whose `pinned` atoms (group "pinned") are held laterally: they
 // remove 2 degrees of freedom each, and the total z momentum (zero) is conserved.
 std::string thermal_block(const AgglomerateOptions& o, int case_index, size_t pinned);
-// Replaces the minimised energies e (eV, apart first) by their NVT block means and fills
-// r.apart_energy_error and r.released_error (J/m^2); at 0 K only sets zero errors.
-void thermal_energies(const LammpsResult& out, const AgglomerateOptions& options,
-                      std::vector<double>& e, AgglomerateResult& r);
+// Reads the agglomerate deck's energies from its LAMMPS output, the pair apart first and then
+// one per registry case (r.shift_a), into r: apart and contact energies (J), the energy released
+// per area (J/m^2) and, above 0 K, their errors from the NVT block means (zero at 0 K).
+// Throws MdError naming the log when the output is incomplete.
+void read_agglomerate_energies(const LammpsResult& out, const AgglomerateOptions& options,
+                               AgglomerateResult& r);
 
 }  // namespace clinker::md
