@@ -87,12 +87,51 @@ double impact_time_step(const Sample& s, ImpactOptions o, double fraction) {
   return fraction * setup.sim->smallest_period();
 }
 
+void record_final_state(const dem::Simulation& sim, const Sample& s, const BondedBeams& beams,
+                        ImpactResult& r) {
+  const dem::Particles& p = sim.particles();
+  const std::size_t n = s.element_count();
+  r.x.resize(n);
+  r.y.resize(n);
+  r.z.resize(n);
+  r.vx.resize(n);
+  r.vy.resize(n);
+  r.vz.resize(n);
+  for (std::size_t e = 0; e < n; ++e) {
+    const int64_t k = sim.index_of(int64_t(e));
+    r.x[e] = p.position[k].x;
+    r.y[e] = p.position[k].y;
+    r.z[e] = p.position[k].z;
+    r.vx[e] = p.velocity[k].x;
+    r.vy[e] = p.velocity[k].y;
+    r.vz[e] = p.velocity[k].z;
+  }
+  r.intact = beams.intact();
+  r.broken = beams.broken();
+  for (const BrokenBeam& b : r.broken) {
+    ++r.broken_by_tag[s.beam_tag[b.beam]];
+    ++r.broken_by_mode[b.mode == BreakMode::kStretching ? 0 : 1];
+  }
+  r.fragments = find_fragments(s.mass, s.beam_i, s.beam_j, r.intact);
+  EnergyLedger& l = r.ledger;
+  l.kinetic = p.kinetic_energy();
+  l.beam_elastic = beams.elastic_energy(sim);
+  l.broken_beams = beams.broken_energy();
+  // The fragments' own kinetic energy, ½ Σ M_f v_cm,f²: what is left to fly apart.
+  std::vector<dem::Vec3> fm(r.fragments.count());
+  for (std::size_t e = 0; e < n; ++e) {
+    fm[r.fragments.fragment[e]] += s.mass[e] * dem::Vec3{r.vx[e], r.vy[e], r.vz[e]};
+  }
+  for (std::size_t f = 0; f < fm.size(); ++f) {
+    l.fragment_kinetic += 0.5 * dem::norm2(fm[f]) / r.fragments.mass[f];
+  }
+}
+
 ImpactResult run_impact(const Sample& s, const ImpactOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   ImpactSetup setup = make_impact_simulation(s, o);
   dem::Simulation& sim = *setup.sim;
   BondedBeams* beams = setup.beams.get();
-  const std::size_t n = s.element_count();
   ImpactResult r;
   r.mass = setup.mass;
   r.velocity = setup.velocity;
@@ -148,50 +187,15 @@ ImpactResult run_impact(const Sample& s, const ImpactOptions& o) {
   r.duration = sim.time();
   r.steps = sim.step_count();
 
-  // Final state, by sample element.
-  const dem::Particles& p = sim.particles();
-  r.x.resize(n);
-  r.y.resize(n);
-  r.z.resize(n);
-  r.vx.resize(n);
-  r.vy.resize(n);
-  r.vz.resize(n);
-  for (std::size_t e = 0; e < n; ++e) {
-    const int64_t k = sim.index_of(int64_t(e));
-    r.x[e] = p.position[k].x;
-    r.y[e] = p.position[k].y;
-    r.z[e] = p.position[k].z;
-    r.vx[e] = p.velocity[k].x;
-    r.vy[e] = p.velocity[k].y;
-    r.vz[e] = p.velocity[k].z;
-  }
-  r.intact = beams->intact();
-  r.broken = beams->broken();
-  for (const BrokenBeam& b : r.broken) {
-    ++r.broken_by_tag[s.beam_tag[b.beam]];
-    ++r.broken_by_mode[b.mode == BreakMode::kStretching ? 0 : 1];
-  }
-  r.fragments = find_fragments(s.mass, s.beam_i, s.beam_j, r.intact);
-
-  // Energy ledger.
+  record_final_state(sim, s, *beams, r);
   EnergyLedger& l = r.ledger;
   l.impact = r.energy;
-  l.kinetic = p.kinetic_energy();
-  l.beam_elastic = beams->elastic_energy(sim);
-  l.broken_beams = beams->broken_energy();
   if (o.track_energy) {
     const dem::EnergyAccount& a = sim.energy();
     l.contact_elastic = a.elastic - beams->stored_energy(sim);
     l.normal_dissipated = a.normal_dissipated;
     l.shear_dissipated = a.shear_dissipated;
     l.wall_work = a.wall_work;
-  }
-  std::vector<dem::Vec3> fm(r.fragments.count());
-  for (std::size_t e = 0; e < n; ++e) {
-    fm[r.fragments.fragment[e]] += s.mass[e] * dem::Vec3{r.vx[e], r.vy[e], r.vz[e]};
-  }
-  for (std::size_t f = 0; f < fm.size(); ++f) {
-    l.fragment_kinetic += 0.5 * dem::norm2(fm[f]) / r.fragments.mass[f];
   }
   r.beam_seconds = beams->seconds();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -87,6 +87,13 @@ struct ImpactResult {
 
 ImpactResult run_impact(const Sample& sample, const ImpactOptions& options);
 
+// The end of a test on a bonded sample (an impact, a nip between platens): the final state per
+// sample element (particle id = element index), the broken beams by tag and mode, the fragments,
+// and the ledger's kinetic, beam and fragment terms. The caller books the work put in and, when
+// it tracked energy, the contacts' and walls' terms, which differ between the tests.
+void record_final_state(const dem::Simulation& sim, const Sample& sample, const BondedBeams& beams,
+                        ImpactResult& r);
+
 // Process-wide: makes glibc's malloc hand large freed blocks back to the system at once (blocks
 // of 1 MiB and more are mapped and unmapped; the heap is trimmed beyond 4 MiB of free top).
 // glibc's default raises the mapping threshold to the largest block freed so far (up to

@@ -234,7 +234,6 @@ ImpactResult run_nip(const Sample& s, const NipOptions& options) {
   check(options.min_gap > 0 && options.min_gap < 1,
         fmt::format("min_gap = {}: must be in (0, 1)", options.min_gap));
   check(o.dt > 0 && o.time_limit > 0, "dt and time_limit must be > 0");
-  const std::size_t n = s.element_count();
   NipSystem ns = make_nip_system(s, options);
   dem::Simulation& sim = *ns.sim;
   const std::shared_ptr<BondedBeams>& beams = ns.beams;
@@ -270,37 +269,14 @@ ImpactResult run_nip(const Sample& s, const NipOptions& options) {
   r.energy = platens->work();
   r.duration = sim.time();
   r.steps = sim.step_count();
-  const dem::Particles& p = sim.particles();
-  r.x.resize(n), r.y.resize(n), r.z.resize(n), r.vx.resize(n), r.vy.resize(n), r.vz.resize(n);
-  for (std::size_t e = 0; e < n; ++e) {
-    const int64_t k = sim.index_of(int64_t(e));
-    r.x[e] = p.position[k].x, r.y[e] = p.position[k].y, r.z[e] = p.position[k].z;
-    r.vx[e] = p.velocity[k].x, r.vy[e] = p.velocity[k].y, r.vz[e] = p.velocity[k].z;
-  }
-  r.intact = beams->intact();
-  r.broken = beams->broken();
-  for (const BrokenBeam& b : r.broken) {
-    ++r.broken_by_tag[s.beam_tag[b.beam]];
-    ++r.broken_by_mode[b.mode == BreakMode::kStretching ? 0 : 1];
-  }
-  r.fragments = find_fragments(s.mass, s.beam_i, s.beam_j, r.intact);
+  record_final_state(sim, s, *beams, r);
   EnergyLedger& l = r.ledger;
   l.impact = platens->work();
-  l.kinetic = p.kinetic_energy();
-  l.beam_elastic = beams->elastic_energy(sim);
-  l.broken_beams = beams->broken_energy();
   if (o.track_energy) {
     const dem::EnergyAccount& a = sim.energy();
     l.contact_elastic = a.elastic - beams->stored_energy(sim);
     l.normal_dissipated = a.normal_dissipated + platens->dissipated();
     l.shear_dissipated = a.shear_dissipated + platens->shear_dissipated();
-  }
-  std::vector<dem::Vec3> fm(r.fragments.count());
-  for (std::size_t e = 0; e < n; ++e) {
-    fm[r.fragments.fragment[e]] += s.mass[e] * dem::Vec3{r.vx[e], r.vy[e], r.vz[e]};
-  }
-  for (std::size_t f = 0; f < fm.size(); ++f) {
-    l.fragment_kinetic += 0.5 * dem::norm2(fm[f]) / r.fragments.mass[f];
   }
   r.beam_seconds = beams->seconds();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
