@@ -649,8 +649,6 @@ struct ShapeOptions {
   std::string radial_bin;
 };
 
-// Adds one frame's binned speed profile to sums over frames (m, m r, m v per radial bin, the
-// bins counted from the shell; the frames share the grid).
 // `clinker mill shape spectrum.h5 DIR`: the charge shape of a drum in Morrell's terms from the
 // run's snapshots (DIR/charge_*.vtk, `clinker mill run --snapshots DIR`), frame by frame, with
 // the mean and the frame-to-frame spread, and Morrell's net power of the mean shape beside the
