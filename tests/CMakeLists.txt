@@ -300,5 +300,6 @@ clinker_add_gtest(clinker_restart_cli_test
   LABELS regression)
 target_compile_definitions(clinker_restart_cli_test PRIVATE
   CLINKER_EXE="$<TARGET_FILE:clinker>"
-  FRACTURE_CONFIG="${PROJECT_SOURCE_DIR}/data/fracture/polycrystal_amorphous.toml")
+  FRACTURE_CONFIG="${PROJECT_SOURCE_DIR}/data/fracture/polycrystal_amorphous.toml"
+  CLINKER_TESTS_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_dependencies(clinker_restart_cli_test clinker)

@@ -133,33 +133,8 @@ TEST_F(RestartCli, ImpactKilledAfterACheckpointRestartsToTheSameFile) {
 }
 
 TEST_F(RestartCli, MillRunKilledAfterACheckpointRestartsToTheSameFile) {
-  // The small drum of lib/mill/mill_restart_test.cc: 1.3 revolutions, about 7000 steps.
-  const fs::path config = kDir / "drum.toml";
-  {
-    std::ofstream f(config);
-    f << R"([mill]
-kind = "drum"
-diameter = "0.4 m"
-slice_length = "0.08 m"
-critical_fraction = 0.75
-liner = "lifting"
-lifters = 12
-lifter_height = "15 mm"
-lifter_width = "15 mm"
-filling_fraction = "30 %"
-[balls]
-diameter_min = "18 mm"
-diameter_max = "22 mm"
-[contact]
-ball_stiffness = "1e5 N/m"
-friction_ball = 0.5
-[run]
-time_step_fraction = 0.2
-warmup_revolutions_min = 1
-warmup_revolutions_max = 1
-sample_revolutions = 0.3
-)";
-  }
+  // The small drum of the library's restart test: 1.3 revolutions, about 7000 steps.
+  const fs::path config = CLINKER_TESTS_DATA_DIR "/restart_drum.toml";
   const std::vector<std::string> mill = {"--quiet", "mill", "run", config.string()};
   auto with = [&](std::vector<std::string> extra) {
     std::vector<std::string> a = mill;

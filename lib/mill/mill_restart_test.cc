@@ -22,33 +22,9 @@ namespace fs = std::filesystem;
 
 struct Interrupted {};
 
-// A small drum (0.4 m, 20 mm balls, soft contacts, lifters) with the ledger's contact splitting
-// on, so that split contacts are open across the checkpoints; 1.3 revolutions, about 7000
-// steps (coarse: dt = t_c/5, which a restart test does not mind).
+// The small drum of tests/data/restart_drum.toml: 1.3 revolutions, about 7000 steps.
 MillConfig drum() {
-  auto doc = config::Document::from_string(R"([mill]
-kind = "drum"
-diameter = "0.4 m"
-slice_length = "0.08 m"
-critical_fraction = 0.75
-liner = "lifting"
-lifters = 12
-lifter_height = "15 mm"
-lifter_width = "15 mm"
-filling_fraction = "30 %"
-[balls]
-diameter_min = "18 mm"
-diameter_max = "22 mm"
-[contact]
-ball_stiffness = "1e5 N/m"
-friction_ball = 0.5
-[run]
-time_step_fraction = 0.2
-warmup_revolutions_min = 1
-warmup_revolutions_max = 1
-sample_revolutions = 0.3
-)",
-                                           "drum.toml");
+  auto doc = config::Document::from_file(CLINKER_TESTS_DATA_DIR "/restart_drum.toml");
   MillConfig c = read_mill_config(doc.root());
   doc.finish();
   return c;
