@@ -57,16 +57,41 @@ ChargeShape ChargeShapeSeries::mean() const {
   return s;
 }
 
+// The pooled bins go field by field: a RadialSpeed has padding after its int, whose bytes are
+// not defined, and a checkpoint should hold only what the run computed.
 void ChargeShapeSeries::save(dem::CheckpointWriter& out) const {
   out.vec(rows_);
-  out.vec(pooled_);
+  std::vector<int> bin;
+  std::vector<double> radius, mass, speed;
+  for (const RadialSpeed& b : pooled_) {
+    bin.push_back(b.bin);
+    radius.push_back(b.radius);
+    mass.push_back(b.mass);
+    speed.push_back(b.speed);
+  }
+  out.vec(bin);
+  out.vec(radius);
+  out.vec(mass);
+  out.vec(speed);
   out.pod(skipped_);
   out.string(why_);
 }
 
 void ChargeShapeSeries::restore(dem::CheckpointReader& in) {
   in.vec(rows_);
-  in.vec(pooled_);
+  std::vector<int> bin;
+  std::vector<double> radius, mass, speed;
+  in.vec(bin);
+  in.vec(radius);
+  in.vec(mass);
+  in.vec(speed);
+  if (radius.size() != bin.size() || mass.size() != bin.size() || speed.size() != bin.size()) {
+    in.fail("the charge shape's pooled profile has columns of different lengths");
+  }
+  pooled_.clear();
+  for (std::size_t k = 0; k < bin.size(); ++k) {
+    pooled_.push_back({bin[k], radius[k], mass[k], speed[k]});
+  }
   in.pod(skipped_);
   why_ = in.string();
 }

@@ -104,8 +104,8 @@ TEST(MillRestart, ContinuesBitForBitFromCheckpointsInTheWarmUpAndTheSampling) {
     }
   }
   EXPECT_TRUE(same_bits(charge_by_id(straight_model), charge_by_id(m)));
-  // The charge-shape frames measured before the checkpoint came back with it: 0.3 revolutions
-  // sampled at 16 frames a revolution make 5, and their mean is bitwise the same.
+  // The charge-shape frames measured before the last checkpoint came back with it (all 4 of the
+  // 0.3 revolutions sampled at 16 frames a revolution), and their mean is bitwise the same.
   EXPECT_EQ(straight.charge_shape.frames() + straight.charge_shape.skipped(),
             std::llround(std::floor(0.3 * kShapeFramesPerRevolution)));
   EXPECT_EQ(resumed.charge_shape.frames(), straight.charge_shape.frames());
