@@ -50,6 +50,15 @@ clinker_cli_test(md_adsorb_unknown_molecule EXIT 1 MATCH "molecule \"XYZ\": no f
 clinker_cli_test(md_adsorb_negative_temperature EXIT 1 MATCH "adsorb.*temperature"
   ARGS md adsorb ${CLINKER_DATA_DIR}/md/portlandite_grinding_aid.toml
        -o ${CMAKE_CURRENT_BINARY_DIR}/x.h5 --set adsorb.temperature=\"-5K\")
+# Counts and Miller indices are whole numbers: a fraction is refused, not cut to an int.
+clinker_cli_test(md_cleave_fractional_lateral EXIT 1
+  MATCH "cleave.lateral = \\[ 2.5, 1 \\]: must be whole numbers: two repeats \\[na, nb\\]"
+  ARGS md cleave ${CLINKER_DATA_DIR}/md/cao.toml -o ${CMAKE_CURRENT_BINARY_DIR}/x.h5
+       --set cleave.lateral=[2.5,1])
+clinker_cli_test(md_cleave_fractional_miller_index EXIT 1
+  MATCH "cleave.hkl = \\[ 0.5, 0, 1 \\]: must be whole numbers: three Miller indices"
+  ARGS md cleave ${CLINKER_DATA_DIR}/md/cao.toml -o ${CMAKE_CURRENT_BINARY_DIR}/x.h5
+       --set cleave.hkl=[0.5,0,1])
 clinker_cli_test(md_bad_forcefield EXIT 1 MATCH "force field \"nope\": no file"
   ARGS md relax ${CLINKER_DATA_DIR}/md/cao.toml -o ${CMAKE_CURRENT_BINARY_DIR}/x.h5
        --set forcefield.name=\"nope\")

@@ -2,6 +2,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <array>
+#include <cmath>
 #include <iostream>
 #include <numbers>
 
@@ -45,24 +47,45 @@ md::ElasticOptions read_elastic(Section root) {
   return e;
 }
 
+// A list of whole numbers (Miller indices, repeats, grid sizes), `count` of them unless 0. The
+// config's numbers are read as reals, and a fraction cut to an int would run another cell than
+// the one asked for, so it is refused.
+std::vector<int> whole_numbers(const Section& s, std::string_view key, const Range& range,
+                               std::vector<double> fallback, std::size_t count,
+                               std::string_view what) {
+  const auto v = s.quantity_list(key, "", range, std::move(fallback));
+  if (count > 0 && v.size() != count) s.reject(key, fmt::format("must be {}", what));
+  std::vector<int> out;
+  for (double x : v) {
+    if (x != std::round(x)) s.reject(key, fmt::format("must be whole numbers: {}", what));
+    out.push_back(static_cast<int>(x));
+  }
+  return out;
+}
+
+// Two counts along the surface cell's a and b: repeats [na, nb] or grid sizes [ma, mb].
+std::array<int, 2> count_pair(const Section& s, std::string_view key, std::array<int, 2> fallback,
+                              std::string_view what) {
+  const auto v = whole_numbers(s, key, Range::at_least(1),
+                               {double(fallback[0]), double(fallback[1])}, 2, what);
+  return {v[0], v[1]};
+}
+
 std::array<int, 3> read_hkl(const Section& s) {
-  auto v = s.quantity_list("hkl", "", Range::any(), std::vector<double>{0, 0, 1});
-  if (v.size() != 3) s.reject("hkl", "must be three Miller indices [h, k, l]");
-  return {static_cast<int>(v[0]), static_cast<int>(v[1]), static_cast<int>(v[2])};
+  const auto v =
+      whole_numbers(s, "hkl", Range::any(), {0, 0, 1}, 3, "three Miller indices [h, k, l]");
+  return {v[0], v[1], v[2]};
 }
 
 md::CleaveOptions read_cleave(Section root) {
   md::CleaveOptions c;
   if (auto s = root.optional_section("cleave")) {
     c.hkl = read_hkl(*s);
-    auto layers =
-        s->quantity_list("layers", "", Range::at_least(1), std::vector<double>{1, 2, 3, 4});
-    c.layers.assign(layers.begin(), layers.end());
+    c.layers = whole_numbers(*s, "layers", Range::at_least(1), {1, 2, 3, 4}, 0,
+                             "unit cells along the normal");
     c.vacuum =
         s->quantity_list("vacuum", "Angstrom", Range::positive(), std::vector<double>{15e-10});
-    auto lateral = s->quantity_list("lateral", "", Range::at_least(1), std::vector<double>{1, 1});
-    if (lateral.size() != 2) s->reject("lateral", "must be two repeats [na, nb]");
-    c.lateral = {static_cast<int>(lateral[0]), static_cast<int>(lateral[1])};
+    c.lateral = count_pair(*s, "lateral", {1, 1}, "two repeats [na, nb]");
     c.cut = s->quantity("cut", "", Range{0.0, 1.0, true, false}, 0.0);
   }
   return c;
@@ -89,12 +112,8 @@ md::AdsorbOptions read_adsorb(Section root, const fs::path& config_dir, bool req
   a.molecule = read_molecule(*s, config_dir);
   a.hkl = read_hkl(*s);
   a.layers = static_cast<int>(s->integer("layers", Range::at_least(1), 2));
-  auto lateral = s->quantity_list("lateral", "", Range::at_least(1), std::vector<double>{2, 2});
-  if (lateral.size() != 2) s->reject("lateral", "must be two repeats [na, nb]");
-  a.lateral = {static_cast<int>(lateral[0]), static_cast<int>(lateral[1])};
-  auto sites = s->quantity_list("sites", "", Range::at_least(1), std::vector<double>{2, 2});
-  if (sites.size() != 2) s->reject("sites", "must be two grid sizes [ma, mb]");
-  a.sites = {static_cast<int>(sites[0]), static_cast<int>(sites[1])};
+  a.lateral = count_pair(*s, "lateral", {2, 2}, "two repeats [na, nb]");
+  a.sites = count_pair(*s, "sites", {2, 2}, "two grid sizes [ma, mb]");
   a.orientations = static_cast<int>(s->integer("orientations", Range::between(1, 12), 1));
   // 2.5 A: about a hydrogen-bond O...H distance plus an O-H bond (our choice); the minimiser
   // finds the adsorbed geometry from there.
@@ -147,12 +166,8 @@ AgglomerateConfig read_agglomerate(Section root, const fs::path& config_dir) {
     config.temperature = s->quantity("temperature", "K", Range::non_negative(), 0.0);
     a.hkl = read_hkl(*s);
     a.layers = static_cast<int>(s->integer("layers", Range::at_least(1), 2));
-    auto reg = s->quantity_list("registry", "", Range::at_least(1), std::vector<double>{4, 4});
-    if (reg.size() != 2) s->reject("registry", "must be two grid sizes [ma, mb]");
-    a.registry = {static_cast<int>(reg[0]), static_cast<int>(reg[1])};
-    auto lateral = s->quantity_list("lateral", "", Range::at_least(1), std::vector<double>{1, 1});
-    if (lateral.size() != 2) s->reject("lateral", "must be two repeats [na, nb]");
-    a.lateral = {static_cast<int>(lateral[0]), static_cast<int>(lateral[1])};
+    a.registry = count_pair(*s, "registry", {4, 4}, "two grid sizes [ma, mb]");
+    a.lateral = count_pair(*s, "lateral", {1, 1}, "two repeats [na, nb]");
     a.vacuum = s->quantity("vacuum", "Angstrom", Range::positive(), 15e-10);
     // 15 A apart: the Coulomb interaction of neutral non-polar faces decays as exp(-|G| z)
     // (|G| = 2 pi sqrt(2) / a for rocksalt (100): e^-27 at 15 A) and the pairs are cut at 10 A.
