@@ -24,6 +24,7 @@
 #include "core/h5.h"
 #include "core/materials.h"
 #include "core/mpi_session.h"
+#include "core/output_path.h"
 #include "core/units.h"
 
 namespace clinker::cli {
@@ -758,9 +759,7 @@ void run(const Options& o) {
   std::filesystem::path out_h5 = out_toml;
   out_h5.replace_extension(".h5");
   // Every rank checks (so that every rank stops on a bad path), rank 0 alone writes.
-  if (!out_toml.parent_path().empty() && !std::filesystem::is_directory(out_toml.parent_path())) {
-    throw FileError(fmt::format("{}: the output directory does not exist", o.output));
-  }
+  check_output_directory(out_toml);
   Materials m = load_materials(s.materials_path);
   const auto& optimizer = calibrate::find_optimizer(s.optimizer);
 

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/mpi_session.h"
+#include "core/output_path.h"
 #include "core/progress.h"
 #include "kernels/case_run.h"
 #include "kernels/kernel_file.h"
@@ -133,11 +134,8 @@ void build_kernels(const BuildRequest& q) {
   if (q.resume && q.fresh)
     throw ConfigError("clinker kernels build: --resume or --fresh, not both");
   if (q.threads < 1) throw ConfigError("clinker kernels build: --threads must be >= 1");
+  check_output_directory(q.output);
   const std::filesystem::path out = std::filesystem::absolute(q.output);
-  if (!std::filesystem::is_directory(out.parent_path())) {
-    throw FileError(fmt::format("{}: the directory {} does not exist", q.output.string(),
-                                out.parent_path().string()));
-  }
   std::filesystem::path dir = out;
   dir += ".cases";
 

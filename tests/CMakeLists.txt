@@ -113,6 +113,16 @@ clinker_cli_test(fragment_show_missing_impact EXIT 1
 clinker_cli_test(mill_show_figure_in_missing_directory EXIT 1
   MATCH "/nonexistent/spectra.svg: cannot write the figure: /nonexistent is not a directory"
   ARGS mill show ${PROJECT_SOURCE_DIR}/data/spectra/p6_400rpm.h5 -o /nonexistent/spectra.svg)
+# A run's outputs are checked before it runs (a chamber takes hours; until the twenty-first
+# session the spectrum's directory was found missing after the run): the spectrum, the
+# checkpoint and the snapshots' directory. The small drum runs 5 s, then fails otherwise.
+clinker_cli_test(mill_run_output_in_missing_directory EXIT 1
+  MATCH "/nonexistent/x.h5: the directory /nonexistent does not exist"
+  ARGS mill run ${CMAKE_CURRENT_SOURCE_DIR}/data/small_lifter_drum.toml -o /nonexistent/x.h5)
+clinker_cli_test(mill_run_snapshots_in_missing_directory EXIT 1
+  MATCH "/nonexistent/snaps: the directory /nonexistent does not exist"
+  ARGS mill run ${CMAKE_CURRENT_SOURCE_DIR}/data/small_lifter_drum.toml
+       -o ${CMAKE_CURRENT_BINARY_DIR}/x.h5 --snapshots /nonexistent/snaps)
 
 # clinker predict (issue #8): the shipped examples run and report; bad input fails clearly.
 clinker_cli_test(predict_p6_batch EXIT 0

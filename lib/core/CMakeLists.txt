@@ -1,6 +1,7 @@
 # clinker::core: units, configs, HDF5 files, CSV, materials, logging, progress, errors.
 add_library(clinker_core
-  config.cc csv.cc gnuplot.cc h5.cc h5_digest.cc log.cc materials.cc mpi_session.cc progress.cc
+  config.cc csv.cc gnuplot.cc h5.cc h5_digest.cc log.cc materials.cc mpi_session.cc output_path.cc
+  progress.cc
   sha256.cc units.cc
   ${CLINKER_VERSION_CC})
 add_dependencies(clinker_core clinker_version_file)

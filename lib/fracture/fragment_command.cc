@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "core/h5.h"
 #include "core/h5_digest.h"
+#include "core/output_path.h"
 #include "core/progress.h"
 #include "core/sha256.h"
 #include "core/units.h"
@@ -74,11 +75,7 @@ void run_build(const BuildCommandOptions& options) {
   }
   if (options.output.empty()) throw ConfigError("clinker fragment build: -o OUTPUT is required");
   // Fail before the build, not after it, when the output cannot go where it is asked to.
-  std::filesystem::path parent = std::filesystem::absolute(options.output).parent_path();
-  if (!std::filesystem::is_directory(parent)) {
-    throw FileError(
-        fmt::format("{}: the directory {} does not exist", options.output, parent.string()));
-  }
+  check_output_directory(options.output);
   spdlog::info("building the sample");
   fracture::BuildReport report;
   fracture::Sample sample = fracture::build_sample(build, &report);
@@ -191,10 +188,7 @@ void run_impact_command(const ImpactCommandOptions& c) {
   if (c.energy.empty() == c.velocity.empty()) {
     throw ConfigError("clinker fragment impact: give exactly one of --energy and --velocity");
   }
-  std::filesystem::path parent = std::filesystem::absolute(c.output).parent_path();
-  if (!std::filesystem::is_directory(parent)) {
-    throw FileError(fmt::format("{}: the directory {} does not exist", c.output, parent.string()));
-  }
+  check_output_directory(c.output);
   fracture::ImpactOptions o;
   if (!c.energy.empty()) o.energy = quantity("--energy", c.energy, "J");
   if (!c.velocity.empty()) o.velocity = quantity("--velocity", c.velocity, "m/s");

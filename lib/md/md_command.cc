@@ -10,6 +10,7 @@
 #include "cli/command.h"
 #include "core/config.h"
 #include "core/error.h"
+#include "core/output_path.h"
 #include "md/results.h"
 #include "md/workflows.h"
 
@@ -245,6 +246,7 @@ void run_liquid_workflow(const MdOptions& o) {
     return;
   }
   if (o.output.empty()) throw ConfigError("clinker md: -o result.h5 is required");
+  check_output_directory(o.output);  // before LAMMPS runs; its work directory goes beside it
   const fs::path out = fs::absolute(o.output);
   const fs::path work = md::work_dir_for(out);
   spdlog::info("clinker md liquid: {} molecules of {}, decks and logs in {}", liquid.molecules,
@@ -278,6 +280,7 @@ void run_workflow(const std::string& workflow, const MdOptions& o) {
     return;
   }
   if (o.output.empty()) throw ConfigError("clinker md: -o result.h5 is required");
+  check_output_directory(o.output);  // before LAMMPS runs; its work directory goes beside it
   const fs::path out = fs::absolute(o.output);
   setup.work_dir = md::work_dir_for(out);
   const std::string config = doc.resolved_toml();

@@ -17,6 +17,7 @@
 #include "core/gnuplot.h"
 #include "core/h5.h"
 #include "core/mpi_session.h"
+#include "core/output_path.h"
 #include "core/sha256.h"
 #include "core/units.h"
 #include "dem/checkpoint.h"
@@ -276,6 +277,10 @@ void run(const RunOptions& o) {
     return;
   }
   if (o.output.empty()) throw ConfigError("clinker mill run: -o/--output is required");
+  // Before the run, not after it: the spectrum, the checkpoint and the snapshots' directory.
+  check_output_directory(o.output);
+  if (!o.checkpoint_file.empty()) check_output_directory(o.checkpoint_file);
+  if (!o.snapshots.directory.empty()) check_output_directory(o.snapshots.directory);
   mill::MillModel model = mill::build_mill(c);
   spdlog::info("mill: {} with {} particles, dt = {:.3g} s, {} thread(s)", model.kind,
                model.simulation->particles().size(), model.simulation->options().dt, c.run.threads);
