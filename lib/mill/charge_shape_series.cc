@@ -33,6 +33,19 @@ double ChargeShapeSeries::column_mean(int field) const {
   return frame_mean(v, field < 2).mean;  // toe and shoulder are angles
 }
 
+ChargeShape ChargeShapeSeries::frame(int k) const {
+  const Row& c = rows_.at(static_cast<std::size_t>(k));
+  ChargeShape s;
+  s.morrell = {c[0], c[1], c[2], c[3] / c[2]};
+  s.shell_slip = c[4];
+  s.charge_fraction = c[5];
+  s.bed_density = c[6];
+  s.speed_profile_r2 = c[7];
+  s.centre_of_mass_offset = c[8];
+  s.angle_resolution = c[9];
+  return s;
+}
+
 ChargeShape ChargeShapeSeries::mean() const {
   Row c{};
   for (int k = 0; k < kFields; ++k) c[static_cast<std::size_t>(k)] = column_mean(k);

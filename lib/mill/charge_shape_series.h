@@ -30,6 +30,8 @@ class ChargeShapeSeries {
 
   // The mean shape; frames() > 0.
   ChargeShape mean() const;
+  // Frame k's scalars (0 <= k < frames(); no speed profile): for the frame-to-frame spread.
+  ChargeShape frame(int k) const;
 
   // For the run's checkpoint (section "mill.run").
   void save(dem::CheckpointWriter& out) const;

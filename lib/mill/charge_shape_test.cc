@@ -109,6 +109,44 @@ TEST(MorrellNetPower, AShapeOutsideTheModelIsSaidNotThrown) {
   EXPECT_NE(line.find("zero-speed radius"), std::string::npos) << line;
 }
 
+// The frames' spread of Morrell's power: frames equal to the mean shape give its figure with no
+// spread; a toe 11° nearer the bottom (a greater lift, and the filling in a shorter sector, a
+// thicker bed) gives more power; a frame outside the model is counted and left out; the line
+// gives DEM/Morrell over the range.
+TEST(MorrellNetPower, TheFramesSpreadIsTheirOwnMorrellPowerAboutTheMeanShapes) {
+  ChargeShape shape;
+  shape.morrell = {4.0, 0.8, 1.45, 0.85};
+  shape.charge_fraction = 0.95;
+  const double speed = 15.2 * 2 * kPi / 60;
+  const DrumPowerCheck check =
+      drum_power_check(4.4, 0.3, speed, 0.3, 0.75, 0.09, 1.2e5, 1.0e4, shape);
+  const double mean_shape = morrell_net_power(*check.morrell).net() / check.ball_mass;
+  const std::vector<ChargeShape> same(3, shape);
+  MorrellFrameSpread s = morrell_frame_spread(check, same);
+  EXPECT_EQ(s.frames, 3);
+  EXPECT_EQ(s.outside, 0);
+  EXPECT_NEAR(s.mean / mean_shape, 1.0, 1e-12);
+  EXPECT_NEAR(s.sd, 0.0, 1e-9);
+  ChargeShape lower_toe = shape, outside = shape;
+  lower_toe.morrell.toe_angle = 4.2;
+  outside.morrell.zero_speed_factor = 2.0;  // z r_i beyond r_m
+  const std::vector<ChargeShape> mixed = {shape, lower_toe, outside};
+  s = morrell_frame_spread(check, mixed);
+  EXPECT_EQ(s.frames, 3);
+  EXPECT_EQ(s.outside, 1);
+  EXPECT_NEAR(s.min / mean_shape, 1.0, 1e-12);
+  EXPECT_GT(s.max, 1.05 * s.min);
+  EXPECT_NEAR(s.mean, 0.5 * (s.min + s.max), 1e-9);
+  EXPECT_NEAR(s.sd, (s.max - s.min) / std::sqrt(2.0), 1e-9);
+  const std::string line = morrell_spread_line("", check, s);
+  EXPECT_NE(line.find("over the 2 frames' shapes"), std::string::npos) << line;
+  EXPECT_NE(line.find("1 frames outside Morrell's model"), std::string::npos) << line;
+  EXPECT_NE(line.find(fmt::format("DEM/Morrell {:.2f}–{:.2f}", 12.0 / s.max, 12.0 / s.min)),
+            std::string::npos)
+      << line;
+  EXPECT_EQ(morrell_spread_line("", check, morrell_frame_spread(check, {})), "");
+}
+
 // A measured z > 1 (the bed's inner layer flows back, as in both cement chambers' 3-D charges)
 // is said in the power line with the rigid-sector bound, Morrell's sector at z = 0; a rising
 // bed (z < 1) gets no such note.

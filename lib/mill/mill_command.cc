@@ -68,19 +68,43 @@ double void_filling(const mill::MillModel& m, const mill::MillConfig& c) {
          (c.drum.bed_porosity * m.ball_mass / c.balls.density);
 }
 
-void write_charge_shape(h5::Writer& w, const mill::ChargeShape& s, int frames) {
-  write_scalar(w, "/charge_shape/frames", frames, "1");
-  write_scalar(w, "/charge_shape/toe_angle", s.morrell.toe_angle, "rad");
-  write_scalar(w, "/charge_shape/shoulder_angle", s.morrell.shoulder_angle, "rad");
-  write_scalar(w, "/charge_shape/angle_resolution", s.angle_resolution, "rad");
-  write_scalar(w, "/charge_shape/inner_radius", s.morrell.inner_radius, "m");
-  write_scalar(w, "/charge_shape/zero_speed_factor", s.morrell.zero_speed_factor, "1");
-  write_scalar(w, "/charge_shape/shell_slip", s.shell_slip, "1");
-  write_scalar(w, "/charge_shape/charge_fraction", s.charge_fraction, "1");
-  write_scalar(w, "/charge_shape/bed_density", s.bed_density, "kg/m^3");
-  write_scalar(w, "/charge_shape/speed_profile_r2", s.speed_profile_r2, "1");
+// The scalars of a charge shape as the spectrum file holds them, each under /charge_shape/ for
+// the mean and under /charge_shape/per_frame/ for the frames (docs/file-formats.md).
+struct ShapeField {
+  const char* name;
+  const char* units;
+  double& (*of)(mill::ChargeShape&);
+};
+constexpr ShapeField kShapeFields[] = {
+    {"toe_angle", "rad", [](mill::ChargeShape& s) -> double& { return s.morrell.toe_angle; }},
+    {"shoulder_angle", "rad",
+     [](mill::ChargeShape& s) -> double& { return s.morrell.shoulder_angle; }},
+    {"angle_resolution", "rad", [](mill::ChargeShape& s) -> double& { return s.angle_resolution; }},
+    {"inner_radius", "m", [](mill::ChargeShape& s) -> double& { return s.morrell.inner_radius; }},
+    {"zero_speed_factor", "1",
+     [](mill::ChargeShape& s) -> double& { return s.morrell.zero_speed_factor; }},
+    {"shell_slip", "1", [](mill::ChargeShape& s) -> double& { return s.shell_slip; }},
+    {"charge_fraction", "1", [](mill::ChargeShape& s) -> double& { return s.charge_fraction; }},
+    {"bed_density", "kg/m^3", [](mill::ChargeShape& s) -> double& { return s.bed_density; }},
+    {"speed_profile_r2", "1", [](mill::ChargeShape& s) -> double& { return s.speed_profile_r2; }},
+    {"centre_of_mass_offset", "m",
+     [](mill::ChargeShape& s) -> double& { return s.centre_of_mass_offset; }},
+};
+
+void write_charge_shape(h5::Writer& w, const mill::ChargeShapeSeries& series) {
+  mill::ChargeShape mean = series.mean();
+  write_scalar(w, "/charge_shape/frames", series.frames(), "1");
+  for (const ShapeField& f : kShapeFields) {
+    write_scalar(w, fmt::format("/charge_shape/{}", f.name), f.of(mean), f.units);
+    std::vector<double> per_frame;
+    for (int k = 0; k < series.frames(); ++k) {
+      mill::ChargeShape frame = series.frame(k);
+      per_frame.push_back(f.of(frame));
+    }
+    w.write(fmt::format("/charge_shape/per_frame/{}", f.name), per_frame, f.units);
+  }
   std::vector<double> radius, speed, mass;
-  for (const mill::RadialSpeed& b : s.speed_profile) {
+  for (const mill::RadialSpeed& b : mean.speed_profile) {
     radius.push_back(b.radius);
     speed.push_back(b.speed);
     mass.push_back(b.mass);
@@ -90,21 +114,32 @@ void write_charge_shape(h5::Writer& w, const mill::ChargeShape& s, int frames) {
   w.write("/charge_shape/speed_profile/mass", mass, "kg");
 }
 
-std::optional<mill::ChargeShape> read_charge_shape(const h5::Reader& r) {
-  if (!r.contains("/charge_shape/toe_angle")) return std::nullopt;  // files before it
-  mill::ChargeShape s;
-  auto one = [&](std::string_view name, std::string_view units) {
-    return r.read(name, units).at(0);
-  };
-  s.morrell.toe_angle = one("/charge_shape/toe_angle", "rad");
-  s.morrell.shoulder_angle = one("/charge_shape/shoulder_angle", "rad");
-  s.angle_resolution = one("/charge_shape/angle_resolution", "rad");
-  s.morrell.inner_radius = one("/charge_shape/inner_radius", "m");
-  s.morrell.zero_speed_factor = one("/charge_shape/zero_speed_factor", "1");
-  s.shell_slip = one("/charge_shape/shell_slip", "1");
-  s.charge_fraction = one("/charge_shape/charge_fraction", "1");
-  s.bed_density = one("/charge_shape/bed_density", "kg/m^3");
-  return s;
+// The mean shape of a file (none before the tenth session; files before the twentieth lack the
+// R² and x_c, which stay 0) and, when the file has them (since the twenty-first), its frames.
+struct FileChargeShape {
+  std::optional<mill::ChargeShape> mean;
+  std::vector<mill::ChargeShape> frames;
+};
+FileChargeShape read_charge_shape(const h5::Reader& r, const std::string& file) {
+  FileChargeShape out;
+  if (!r.contains("/charge_shape/toe_angle")) return out;
+  out.mean.emplace();
+  const std::size_t frames = r.contains("/charge_shape/per_frame/toe_angle")
+                                 ? r.read("/charge_shape/per_frame/toe_angle", "rad").size()
+                                 : 0;
+  out.frames.resize(frames);
+  for (const ShapeField& f : kShapeFields) {
+    const std::string name = fmt::format("/charge_shape/{}", f.name);
+    if (r.contains(name)) f.of(*out.mean) = r.read(name, f.units).at(0);
+    if (frames == 0) continue;
+    const auto v = r.read(fmt::format("/charge_shape/per_frame/{}", f.name), f.units);
+    if (v.size() != frames) {
+      throw FileError(fmt::format("{}: /charge_shape/per_frame/{} has {} values, toe_angle {}",
+                                  file, f.name, v.size(), frames));
+    }
+    for (std::size_t k = 0; k < frames; ++k) f.of(out.frames[k]) = v[k];
+  }
+  return out;
 }
 
 void write_mill_file(const std::string& path, const std::string& resolved,
@@ -165,7 +200,7 @@ void write_mill_file(const std::string& path, const std::string& resolved,
   write_scalar(w, "/run/steady", r.steady ? 1.0 : 0.0, "1");
   write_scalar(w, "/run/particle_steps_per_second", r.particle_steps_per_second, "1/s");
   w.attribute("/run/particle_steps_per_second", "volatile", "true");  // a timing, not a result
-  if (shape) write_charge_shape(w, *shape, r.charge_shape.frames());
+  if (shape) write_charge_shape(w, r.charge_shape);
   mill::write_spectrum(w, r.spectrum);
   w.commit();
 }
@@ -206,10 +241,13 @@ void print_summary(const mill::MillModel& m, const mill::MillConfig& c,
       std::cout << mill::charge_shape_line(
           fmt::format("mean of {} frames: ", r.charge_shape.frames()), *shape, m.speed);
     }
-    std::cout << mill::power_check_line(
-        "", mill::drum_power_check(m.diameter, m.length, m.speed, m.filling_fraction,
-                                   m.critical_fraction, c.balls.diameter_max, r.power_mean,
-                                   m.ball_mass, shape));
+    const mill::DrumPowerCheck check = mill::drum_power_check(
+        m.diameter, m.length, m.speed, m.filling_fraction, m.critical_fraction,
+        c.balls.diameter_max, r.power_mean, m.ball_mass, shape);
+    std::cout << mill::power_check_line("", check);
+    std::vector<mill::ChargeShape> frames;
+    for (int k = 0; k < r.charge_shape.frames(); ++k) frames.push_back(r.charge_shape.frame(k));
+    std::cout << mill::morrell_spread_line("  ", check, mill::morrell_frame_spread(check, frames));
   }
   if (r.snapshot_frames > 0) std::cout << fmt::format("{} snapshots\n", r.snapshot_frames);
   if (r.restarted_from_step >= 0) {
@@ -401,7 +439,12 @@ void show(const ShowOptions& o) {
                            "speed rpm", "peak E [J]", "mean E [J]", "coll/s", "W/t balls");
   std::string plots;
   int block = 0;
-  std::vector<std::pair<std::string, mill::DrumPowerCheck>> drums;
+  struct DrumLines {
+    std::string label;
+    mill::DrumPowerCheck check;
+    std::string spread;  // Morrell over the file's frames, when it has them
+  };
+  std::vector<DrumLines> drums;
   for (const auto& input : o.inputs) {
     h5::Reader r(input, "clinker.spectrum", 1);
     mill::Spectrum s = mill::read_spectrum(r);
@@ -425,14 +468,16 @@ void show(const ShowOptions& o) {
       } else if (r.contains("/charge_shape/toe_angle")) {
         drum_label += " (charge shape: the final frame)";
       }
-      drums.emplace_back(
-          drum_label + ": ",
-          mill::drum_power_check(
-              r.read("/mill/diameter", "m").at(0), r.read("/mill/length", "m").at(0),
-              r.read("/mill/speed", "rad/s").at(0), r.read("/mill/filling_fraction", "1").at(0),
-              r.read("/mill/critical_speed_fraction", "1").at(0),
-              r.read("/mill/ball_diameter_max", "m").at(0), r.read("/power/mean", "W").at(0),
-              s.ball_mass, read_charge_shape(r)));
+      const FileChargeShape shape = read_charge_shape(r, input);
+      const mill::DrumPowerCheck check = mill::drum_power_check(
+          r.read("/mill/diameter", "m").at(0), r.read("/mill/length", "m").at(0),
+          r.read("/mill/speed", "rad/s").at(0), r.read("/mill/filling_fraction", "1").at(0),
+          r.read("/mill/critical_speed_fraction", "1").at(0),
+          r.read("/mill/ball_diameter_max", "m").at(0), r.read("/power/mean", "W").at(0),
+          s.ball_mass, shape.mean);
+      drums.push_back({drum_label + ": ", check,
+                       mill::morrell_spread_line("  ", check,
+                                                 mill::morrell_frame_spread(check, shape.frames))});
     }
     // One data block per curve: all kinds, then (--by-kind) each kind that has collisions.
     const std::string label = fmt::format("{} {:.0f} rpm", kind, speed);
@@ -462,7 +507,9 @@ void show(const ShowOptions& o) {
       }
     }
   }
-  for (const auto& [label, check] : drums) std::cout << mill::power_check_line(label, check);
+  for (const DrumLines& d : drums) {
+    std::cout << mill::power_check_line(d.label, d.check) << d.spread;
+  }
   open_figure_file(data) << dat.str();
   std::ofstream gp = open_figure_file(script);
   gp << "set terminal svg size 800,500 dynamic\nset output " << gnuplot_quote(svg) << "\n"

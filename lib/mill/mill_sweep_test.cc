@@ -1,6 +1,7 @@
 // `clinker mill sweep` through the executable: the same spectra with 1 rank and with 2
 // (mpirun), finished cases kept on a rerun, and a bad value refused before anything runs. Also
 // `clinker mill peaks` on a shipped spectrum, and `clinker mill shape` on a small drum's frames.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -143,6 +144,26 @@ TEST(MillShape, PrintsTheShapeAndTheSpeedProfileOfADrumsFrames) {
   EXPECT_EQ(out.find(" frames: charge shape: toe", mean_at), out.find(' ', mean_at + 8)) << out;
   EXPECT_EQ(h5::Reader(spectrum.string(), "clinker.spectrum", 1).read("/charge_shape/frames", "1"),
             std::vector<double>{double(shape_frames)});
+  // Each frame's shape is in the file too, and `mill show` gives Morrell's power over them as
+  // the run did.
+  EXPECT_EQ(h5::Reader(spectrum.string(), "clinker.spectrum", 1)
+                .read("/charge_shape/per_frame/toe_angle", "rad")
+                .size(),
+            std::size_t(shape_frames));
+  const std::string spread = fmt::format("Morrell net over the {} frames' shapes", shape_frames);
+  const auto spread_at = out.find(spread);
+  ASSERT_NE(spread_at, std::string::npos) << out;
+  const std::string run_spread = out.substr(spread_at, out.find('\n', spread_at) - spread_at);
+  std::string shown;
+  ASSERT_EQ(run(std::string(CLINKER_EXE) + " mill show " + spectrum.string() + " -o " +
+                    (kDir / "show.svg").string(),
+                &shown),
+            0)
+      << shown;
+  EXPECT_NE(shown.find(fmt::format("(charge shape: mean of {} frames)", shape_frames)),
+            std::string::npos)
+      << shown;
+  EXPECT_NE(shown.find(run_spread), std::string::npos) << run_spread << "\n" << shown;
   const fs::path figure = kDir / "profile.svg";
   ASSERT_EQ(run(std::string(CLINKER_EXE) + " mill shape " + spectrum.string() + " " +
                     frames.string() + " -o " + figure.string(),

@@ -7,6 +7,7 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace clinker::mill {
 
@@ -84,6 +85,43 @@ std::string power_check_line(std::string_view label, const DrumPowerCheck& c) {
     line +=
         fmt::format("; DEM/Rowland = {:.2f} (Morrell: no measured charge shape)", dem / rowland);
   }
+  return line + "\n";
+}
+
+MorrellFrameSpread morrell_frame_spread(const DrumPowerCheck& check,
+                                        std::span<const ChargeShape> frames) {
+  MorrellFrameSpread out;
+  if (!check.morrell) return out;
+  std::vector<double> power;
+  for (const ChargeShape& f : frames) {
+    ++out.frames;
+    MorrellInput in = *check.morrell;
+    in.shape =
+        morrell_static_bed_shape(f, check.rowland.filling_fraction, check.rowland.mill_diameter);
+    if (morrell_outside_model(in)) {
+      ++out.outside;
+      continue;
+    }
+    power.push_back(morrell_net_power(in).net() / check.ball_mass);
+  }
+  if (power.empty()) return out;
+  const FrameMean m = frame_mean(power, false);
+  out.mean = m.mean;
+  out.sd = m.sd;
+  out.min = *std::min_element(power.begin(), power.end());
+  out.max = *std::max_element(power.begin(), power.end());
+  return out;
+}
+
+std::string morrell_spread_line(std::string_view label, const DrumPowerCheck& check,
+                                const MorrellFrameSpread& s) {
+  if (s.frames == s.outside) return "";
+  const double dem = check.dem_power / check.ball_mass;
+  std::string line = fmt::format(
+      "{}Morrell net over the {} frames' shapes: {:.3g} ± {:.2g} kW/t (sd frame to frame; "
+      "{:.3g}–{:.3g}), DEM/Morrell {:.2f}–{:.2f}",
+      label, s.frames - s.outside, s.mean, s.sd, s.min, s.max, dem / s.max, dem / s.min);
+  if (s.outside > 0) line += fmt::format("; {} frames outside Morrell's model", s.outside);
   return line + "\n";
 }
 

@@ -7,6 +7,7 @@
 #pragma once
 
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -50,6 +51,20 @@ std::string power_check_line(std::string_view label, const DrumPowerCheck& check
 DrumPowerCheck drum_power_check(double diameter, double length, double speed, double filling,
                                 double critical_fraction, double top_ball_diameter, double power,
                                 double ball_mass, const std::optional<ChargeShape>& shape);
+
+// Morrell's net power of each frame's shape, per tonne of balls (kW/t), in the check's drum:
+// how far one frame's figure strays from the mean shape's. Frames outside Morrell's model are
+// counted and left out.
+struct MorrellFrameSpread {
+  int frames = 0, outside = 0;
+  double mean = 0, sd = 0, min = 0, max = 0;  // kW/t over the frames inside the model
+};
+MorrellFrameSpread morrell_frame_spread(const DrumPowerCheck& check,
+                                        std::span<const ChargeShape> frames);
+// "<label>Morrell net over the N frames' shapes: mean ± sd kW/t (min–max), DEM/Morrell a–b";
+// empty when no frame is inside the model.
+std::string morrell_spread_line(std::string_view label, const DrumPowerCheck& check,
+                                const MorrellFrameSpread& spread);
 
 // One line describing a measured shape: angles in degrees, r_i, z, slip, β, and the torque
 // sum g |Ω| x_c per tonne of balls (kW/t) for a shell turning at `speed` (rad/s).
