@@ -26,17 +26,9 @@ void ChargeShapeSeries::skip(std::string why) {
   why_ = std::move(why);
 }
 
-double ChargeShapeSeries::column_mean(int field) const {
-  std::vector<double> v;
-  v.reserve(rows_.size());
-  for (const Row& row : rows_) v.push_back(row[static_cast<std::size_t>(field)]);
-  return frame_mean(v, field < 2).mean;  // toe and shoulder are angles
-}
-
-ChargeShape ChargeShapeSeries::frame(int k) const {
-  const Row& c = rows_.at(static_cast<std::size_t>(k));
+ChargeShape ChargeShapeSeries::shape_of(const Row& c) {
   ChargeShape s;
-  s.morrell = {c[0], c[1], c[2], c[3] / c[2]};
+  s.morrell = {c[0], c[1], c[2], c[3] / c[2]};  // z = r_0 / r_i
   s.shell_slip = c[4];
   s.charge_fraction = c[5];
   s.bed_density = c[6];
@@ -46,22 +38,25 @@ ChargeShape ChargeShapeSeries::frame(int k) const {
   return s;
 }
 
+double ChargeShapeSeries::column_mean(int field) const {
+  std::vector<double> v;
+  v.reserve(rows_.size());
+  for (const Row& row : rows_) v.push_back(row[static_cast<std::size_t>(field)]);
+  return frame_mean(v, field < 2).mean;  // toe and shoulder are angles
+}
+
+ChargeShape ChargeShapeSeries::frame(int k) const {
+  return shape_of(rows_.at(static_cast<std::size_t>(k)));
+}
+
 ChargeShape ChargeShapeSeries::mean() const {
   Row c{};
   for (int k = 0; k < kFields; ++k) c[static_cast<std::size_t>(k)] = column_mean(k);
-  ChargeShape s;
   // The mean of angles taken near the first frame's may have left [0, 2π).
   constexpr double kTurn = 2 * std::numbers::pi;
-  s.morrell.toe_angle = c[0] - kTurn * std::floor(c[0] / kTurn);
-  s.morrell.shoulder_angle = c[1] - kTurn * std::floor(c[1] / kTurn);
-  s.morrell.inner_radius = c[2];
-  s.morrell.zero_speed_factor = c[3] / c[2];
-  s.shell_slip = c[4];
-  s.charge_fraction = c[5];
-  s.bed_density = c[6];
-  s.speed_profile_r2 = c[7];
-  s.centre_of_mass_offset = c[8];
-  s.angle_resolution = c[9];
+  c[0] -= kTurn * std::floor(c[0] / kTurn);  // toe
+  c[1] -= kTurn * std::floor(c[1] / kTurn);  // shoulder
+  ChargeShape s = shape_of(c);
   const double n = static_cast<double>(rows_.size());
   for (const RadialSpeed& b : pooled_) {
     if (!(b.mass > 0)) continue;

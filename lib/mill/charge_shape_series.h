@@ -41,6 +41,7 @@ class ChargeShapeSeries {
   // toe, shoulder, r_i, r_0, slip, β, bed density, R², x_c, angle resolution
   static constexpr int kFields = 10;
   using Row = std::array<double, kFields>;
+  static ChargeShape shape_of(const Row& row);  // the scalars, no profile
   double column_mean(int field) const;
 
   std::vector<Row> rows_;
