@@ -48,33 +48,17 @@ md::ElasticOptions read_elastic(Section root) {
   return e;
 }
 
-// A list of whole numbers (Miller indices, repeats, grid sizes), `count` of them unless 0. The
-// config's numbers are read as reals, and a fraction cut to an int would run another cell than
-// the one asked for, so it is refused.
-std::vector<int> whole_numbers(const Section& s, std::string_view key, const Range& range,
-                               std::vector<double> fallback, std::size_t count,
-                               std::string_view what) {
-  const auto v = s.quantity_list(key, "", range, std::move(fallback));
-  if (count > 0 && v.size() != count) s.reject(key, fmt::format("must be {}", what));
-  std::vector<int> out;
-  for (double x : v) {
-    if (x != std::round(x)) s.reject(key, fmt::format("must be whole numbers: {}", what));
-    out.push_back(static_cast<int>(x));
-  }
-  return out;
-}
-
 // Two counts along the surface cell's a and b: repeats [na, nb] or grid sizes [ma, mb].
 std::array<int, 2> count_pair(const Section& s, std::string_view key, std::array<int, 2> fallback,
                               std::string_view what) {
-  const auto v = whole_numbers(s, key, Range::at_least(1),
-                               {double(fallback[0]), double(fallback[1])}, 2, what);
+  const auto v = md::whole_numbers(s, key, Range::at_least(1),
+                                   {double(fallback[0]), double(fallback[1])}, 2, what);
   return {v[0], v[1]};
 }
 
 std::array<int, 3> read_hkl(const Section& s) {
   const auto v =
-      whole_numbers(s, "hkl", Range::any(), {0, 0, 1}, 3, "three Miller indices [h, k, l]");
+      md::whole_numbers(s, "hkl", Range::any(), {0, 0, 1}, 3, "three Miller indices [h, k, l]");
   return {v[0], v[1], v[2]};
 }
 
@@ -82,8 +66,8 @@ md::CleaveOptions read_cleave(Section root) {
   md::CleaveOptions c;
   if (auto s = root.optional_section("cleave")) {
     c.hkl = read_hkl(*s);
-    c.layers = whole_numbers(*s, "layers", Range::at_least(1), {1, 2, 3, 4}, 0,
-                             "unit cells along the normal");
+    c.layers = md::whole_numbers(*s, "layers", Range::at_least(1), {1, 2, 3, 4}, 0,
+                                 "unit cells along the normal");
     c.vacuum =
         s->quantity_list("vacuum", "Angstrom", Range::positive(), std::vector<double>{15e-10});
     c.lateral = count_pair(*s, "lateral", {1, 1}, "two repeats [na, nb]");

@@ -42,17 +42,25 @@ Crystal read_crystal(const Section& s) {
 }
 
 std::array<int, 3> read_supercell(const Section& s) {
-  auto n = s.quantity_list("supercell", "", Range::at_least(1), std::vector<double>{1, 1, 1});
-  std::array<int, 3> out{};
-  if (n.size() != 3) s.reject("supercell", "must be three integers [na, nb, nc]");
-  for (size_t i = 0; i < 3; ++i) {
-    if (n[i] != std::floor(n[i])) s.reject("supercell", "must be three integers [na, nb, nc]");
-    out[i] = static_cast<int>(n[i]);
-  }
-  return out;
+  const auto n = whole_numbers(s, "supercell", Range::at_least(1), {1, 1, 1}, 3,
+                               "three integers [na, nb, nc]");
+  return {n[0], n[1], n[2]};
 }
 
 }  // namespace
+
+std::vector<int> whole_numbers(const Section& s, std::string_view key, const Range& range,
+                               std::vector<double> fallback, std::size_t count,
+                               std::string_view what) {
+  const auto v = s.quantity_list(key, "", range, std::move(fallback));
+  if (count > 0 && v.size() != count) s.reject(key, fmt::format("must be {}", what));
+  std::vector<int> out;
+  for (double x : v) {
+    if (x != std::round(x)) s.reject(key, fmt::format("must be whole numbers: {}", what));
+    out.push_back(static_cast<int>(x));
+  }
+  return out;
+}
 
 MdSetup read_setup(Section root, const fs::path& config_dir) {
   MdSetup setup;

@@ -21,6 +21,8 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "core/config.h"
 #include "md/crystal.h"
@@ -50,6 +52,14 @@ struct MdSetup {
 // Reads [structure], [forcefield], [lammps], [minimize]. Relative paths are taken relative to
 // `config_dir`. Throws ConfigError / FileError.
 MdSetup read_setup(config::Section root, const std::filesystem::path& config_dir);
+
+// A list of whole numbers of an md config (Miller indices, supercell and surface repeats, layer
+// counts, grid sizes), `count` of them unless 0; `what` names them in the error ("must be
+// <what>", "must be whole numbers: <what>"). The config's numbers are read as reals, and a
+// fraction cut to an int would run another cell than the one asked for, so it is refused.
+std::vector<int> whole_numbers(const config::Section& s, std::string_view key,
+                               const config::Range& range, std::vector<double> fallback,
+                               std::size_t count, std::string_view what);
 
 // The top of every deck: units, boundary, the data file, force field (real-space Coulomb computed
 // exactly, not from LAMMPS's interpolation table: pair_modify table 0, see minimize_state),

@@ -144,7 +144,7 @@ FileChargeShape read_charge_shape(const h5::Reader& r, const std::string& file) 
 
 void write_mill_file(const std::string& path, const std::string& resolved,
                      const mill::MillConfig& c, const mill::MillModel& m,
-                     const mill::MillRunResult& r, const std::optional<mill::ChargeShape>& shape) {
+                     const mill::MillRunResult& r) {
   h5::Meta meta;
   meta.format = "clinker.spectrum";
   meta.config = resolved;
@@ -200,13 +200,13 @@ void write_mill_file(const std::string& path, const std::string& resolved,
   write_scalar(w, "/run/steady", r.steady ? 1.0 : 0.0, "1");
   write_scalar(w, "/run/particle_steps_per_second", r.particle_steps_per_second, "1/s");
   w.attribute("/run/particle_steps_per_second", "volatile", "true");  // a timing, not a result
-  if (shape) write_charge_shape(w, r.charge_shape);
+  if (r.charge_shape.frames() > 0) write_charge_shape(w, r.charge_shape);
   mill::write_spectrum(w, r.spectrum);
   w.commit();
 }
 
 void print_summary(const mill::MillModel& m, const mill::MillConfig& c,
-                   const mill::MillRunResult& r, const std::optional<mill::ChargeShape>& shape) {
+                   const mill::MillRunResult& r) {
   const auto& s = r.spectrum;
   std::cout << fmt::format(
       "{} mill: {} balls ({:.3g} kg), {} clinker particles; dt {:.3g} s; {} steps in {:.1f} s "
@@ -237,6 +237,7 @@ void print_summary(const mill::MillModel& m, const mill::MillConfig& c,
       "power: walls {:.4g} W, contact dissipation {:.4g} W ({}); {:.4g} W per kg of balls\n",
       r.power_mean, r.dissipation_mean, apart, r.power_mean / m.ball_mass);
   if (m.kind == "drum") {
+    const std::optional<mill::ChargeShape> shape = run_charge_shape(r);
     if (shape) {
       std::cout << mill::charge_shape_line(
           fmt::format("mean of {} frames: ", r.charge_shape.frames()), *shape, m.speed);
@@ -325,10 +326,9 @@ void run(const RunOptions& o) {
   const dem::CheckpointSchedule checkpoint =
       checkpoint_schedule(o, doc.resolved_toml(), model.simulation->options().dt);
   mill::MillRunResult r = mill::run_mill(model, c.run, o.snapshots, checkpoint);
-  const std::optional<mill::ChargeShape> shape = run_charge_shape(r);
-  write_mill_file(o.output, doc.resolved_toml(), c, model, r, shape);
+  write_mill_file(o.output, doc.resolved_toml(), c, model, r);
   if (checkpoint.writes()) std::filesystem::remove(checkpoint.path);
-  print_summary(model, c, r, shape);
+  print_summary(model, c, r);
   std::cout << "wrote " << o.output << '\n';
 }
 
@@ -777,7 +777,7 @@ void shape(const ShapeOptions& o) {
     for (double& m : f.mass) m *= ball_mass / volume;
     opt.bed_packing = volume / bed_volume;
     // A frame with no measurable shape (a few balls spread over the shell, or none in the
-    // charge) is said and skipped, as `mill run` does for its final state.
+    // charge) is said and skipped, as `mill run` does for its frames.
     mill::ChargeShape s;
     try {
       s = mill::measure_charge_shape(f, opt);
