@@ -20,7 +20,7 @@
 //          settling; the same config and --set values, so that paired runs of two builds start
 //          from one settled charge).
 //
-// Measured (2026-12-14, 1 thread, load 5-7 on the 2-core machine; docs/mill.md, "Performance"):
+// Measured (2026-12-14, 1 thread, load 5-7 on the 2-core machine; docs/mill-studies.md):
 // chamber 1 settled 2 s, window 0.05 s: 1.38e7 particle-steps per CPU s (1.15x main's, bitwise
 // the same), 20 revolutions projected at 26 min on one core, >= 12.8 min on two: not <= 10 min.
 // Chamber 2 settled 0.6 s, window 0.01 s: 4.8e6 per CPU s (1.05x main's).

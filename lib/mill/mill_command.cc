@@ -52,7 +52,7 @@ void write_scalar(h5::Writer& w, std::string_view name, double value, std::strin
   w.write(name, v, units);
 }
 
-// The mean charge shape of a drum's run (docs/mill.md, "Morrell's net power"): none for the
+// The mean charge shape of a drum's run (docs/mill.md, "Empirical checks"): none for the
 // planetary mill, or when no frame had a shape Morrell's model describes (a centrifuging drum;
 // run_mill has warned, the run's results stand).
 std::optional<mill::ChargeShape> run_charge_shape(const mill::MillRunResult& r) {
@@ -704,7 +704,7 @@ struct ShapeOptions {
 // `clinker mill shape spectrum.h5 DIR`: the charge shape of a drum in Morrell's terms from the
 // run's snapshots (DIR/charge_*.vtk, `clinker mill run --snapshots DIR`), frame by frame, with
 // the mean and the frame-to-frame spread, and Morrell's net power of the mean shape beside the
-// DEM's and Rowland's (docs/mill.md, "Morrell's net power").
+// DEM's and Rowland's (docs/mill.md, "Empirical checks").
 void shape(const ShapeOptions& o) {
   h5::Reader r(o.spectrum, "clinker.spectrum", 1);
   if (r.read_strings("/mill/kind").at(0) != "drum") {

@@ -90,9 +90,9 @@ TEST(MillSweep, BadValueRunsNothing) {
 }
 
 // The shipped linear-law P6 with clinker (data/spectra/p6_clinker_400rpm.h5) has two peaks in
-// the total power of all kinds (docs/mill.md, "P6 with clinker: every reading"): clinker-clinker
-// at 1.5e-5 J and the balls' collisions at 0.017 J; its frequency of all kinds has one. A bad
-// rule is refused before anything is printed.
+// the total power of all kinds (docs/mill-studies.md, "P6 with clinker: every reading"):
+// clinker-clinker at 1.5e-5 J and the balls' collisions at 0.017 J; its frequency of all kinds
+// has one. A bad rule is refused before anything is printed.
 TEST(MillPeaks, ReadsTheShippedClinkerSpectrumAndRefusesABadRule) {
   const std::string peaks = std::string(CLINKER_EXE) + " mill peaks " + MILL_DATA_DIR +
                             "/../spectra/p6_clinker_400rpm.h5";

@@ -56,7 +56,7 @@ void SnapshotWriter::write(const dem::Simulation& sim) {
     text += fmt::format("{:.6g}\n", std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z));
   }
   // The velocity itself, not only its size: what a charge-shape measurement needs (the
-  // tangential speed against the radius, docs/mill.md "Morrell's net power").
+  // tangential speed against the radius, docs/mill.md, "Empirical checks").
   text += "VECTORS velocity_m_per_s double\n";
   for (std::size_t i = 0; i < n; ++i) {
     const auto& v = p.velocity[i];
