@@ -16,7 +16,7 @@ target_link_libraries(bench_impact PRIVATE clinker::fracture fmt::fmt clinker_co
 add_executable(impact_scan impact_scan.cc)
 target_link_libraries(impact_scan PRIVATE clinker::fracture fmt::fmt clinker_compile_options)
 
-# Cost of the collision ledger, side by side (docs/dem.md, "Measured"):
+# Cost of the collision ledger, side by side (docs/dem-benchmarks.md):
 # `dem_ledger_bench [particles] [steps] [repeats]`.
 add_executable(dem_ledger_bench dem_ledger_bench.cc)
 target_link_libraries(dem_ledger_bench PRIVATE clinker::dem fmt::fmt clinker_compile_options)

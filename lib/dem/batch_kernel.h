@@ -157,7 +157,7 @@ void lammps_law_batch(const LammpsHertzHistory::Params& p, bool update, double d
 // go to `reset` (their contacts are ended by the caller).
 // The three scalar sweeps (A1, A2, C) are kept out of line: inlined into the pass, the ledger's
 // form (two gathers, the fused scatter) ran out of registers and its extra share of the step was
-// 3-4 points higher (ninth session, docs/dem.md "Measured"); out of line, the step without the
+// 3-4 points higher (ninth session, docs/dem-benchmarks.md); out of line, the step without the
 // ledger is unchanged.
 template <bool kUniform>
 __attribute__((noinline)) std::size_t cull_slots(
@@ -421,7 +421,7 @@ __attribute__((noinline)) void scatter_pairs(
     // it: looping over the particles and each one's pairs, the inner loop's exit (0-3 pairs a
     // particle) was mispredicted about once a particle. Applying i's sums after the later
     // particles' pairs changes no operation's operands: those pairs add to partners j > i' > i.
-    // (In the parallel form the same was slower: docs/dem.md, "Measured", twelfth session.)
+    // (In the parallel form the same was slower: docs/dem-benchmarks.md, twelfth session.)
     CLINKER_CHECK(e_end - b <= PairBatch::kChunk);
     Vec3* __restrict fi_of = own.f;
     Vec3* __restrict ti_of = own.t;
@@ -593,8 +593,8 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
     batch.reserve(offset[e_end] - offset[b] + 8);
     std::size_t n_reset = 0;
     // The wide cull where the chunk has at least 4 slots a particle (the chute, 5.8): with fewer
-    // (the bed, 2.9) most of its 8 lanes idle, and it was slower than the scalar cull (docs/dem.md,
-    // "Measured", twelfth session).
+    // (the bed, 2.9) most of its 8 lanes idle, and it was slower than the scalar cull
+    // (docs/dem-benchmarks.md, twelfth session).
     const bool wide_chunk = wide && offset[e_end] - offset[b] >= 4 * (e_end - b);
     const std::size_t n =
         (wide_chunk ? cull_slots_wide<kUniform>
