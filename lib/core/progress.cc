@@ -54,6 +54,19 @@ void Progress::resume(std::size_t steps) {
   last_decile_ = total_ > 0 ? static_cast<int>(10 * done_ / total_) : 0;
 }
 
+void Progress::set_total(std::size_t total) {
+  total_ = std::max(total, done_);
+  last_decile_ = total_ > 0 ? static_cast<int>(10 * done_ / total_) : 0;
+}
+
+void Progress::clear() {
+  if (!enabled_ || !output_.terminal || !drawn_) return;
+  *output_.stream << '\r' << "\x1b[K";
+  output_.stream->flush();
+  drawn_ = false;
+  last_print_ = output_.clock() - std::chrono::seconds(1);  // the next advance redraws at once
+}
+
 void Progress::expect_work(std::vector<double> work) {
   work_ = std::move(work);
   work_base_ = done_;
@@ -101,6 +114,7 @@ void Progress::print(bool final) {
   if (output_.terminal) {
     out << '\r' << line << "\x1b[K";  // redraw in place, erase the rest of the old line
     if (final) out << '\n';
+    drawn_ = !final;
   } else {
     out << line << '\n';
   }

@@ -42,6 +42,12 @@ class Progress {
   // time per unit of cost, not per item; items beyond the list count as the last one. Call it
   // before the first advance (after any resume).
   void expect_work(std::vector<double> work);
+  // The work turned out to be `total` (a mill warm-up that reached steady power before its
+  // longest allowance): the percentage and the ETA count towards the new total from now on.
+  void set_total(std::size_t total);
+  // Erases a progress line drawn on a terminal, so that a log line written next starts at the
+  // beginning of its own line; the next advance draws the progress again. Nothing otherwise.
+  void clear();
   // Prints the final line (elapsed time and mean rate). Called by the destructor if needed.
   void finish();
 
@@ -52,7 +58,7 @@ class Progress {
   std::string label_;
   std::size_t total_, done_ = 0, resumed_ = 0;
   Output output_;
-  bool enabled_, finished_ = false;
+  bool enabled_, finished_ = false, drawn_ = false;  // drawn_: a redrawn line is on screen
   std::chrono::steady_clock::time_point start_, last_print_;
   int last_decile_ = 0;
   std::vector<double> work_;   // expected cost of the items after work_base_

@@ -88,6 +88,54 @@ TEST(Progress, TerminalRedrawsAtMostOncePerSecond) {
   EXPECT_LE(redraws, 11);
 }
 
+TEST(Progress, ASmallerTotalCountsThePercentageAndTheEtaTowardsIt) {
+  // A mill warm-up allowed 6 revolutions that reached steady power after 3: the run is shorter
+  // than the progress first expected.
+  std::ostringstream out;
+  FakeClock clock;
+  {
+    Progress p("mill", 1000, {&out, false, clock.fn()});
+    for (int i = 0; i < 300; ++i) {
+      clock.now += 10ms;
+      p.advance();
+    }
+    p.set_total(500);  // 60 % of it done: no line for the deciles skipped
+    for (int i = 0; i < 200; ++i) {
+      clock.now += 10ms;
+      p.advance();
+    }
+  }
+  EXPECT_EQ(count_lines(out.str()), 7) << out.str();  // 10, 20, 30 %; 70, 80, 90 %; final
+  EXPECT_NE(out.str().find("mill:  30% (300/1000) 100/s ETA 7.0s"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("mill:  80% (400/500) 100/s ETA 1.0s"), std::string::npos) << out.str();
+  EXPECT_NE(out.str().find("mill: 500 done in 5.0s (100/s)"), std::string::npos) << out.str();
+}
+
+TEST(Progress, ClearErasesTheTerminalLineAndTheNextAdvanceDrawsItAgain) {
+  std::ostringstream out;
+  FakeClock clock;
+  clock.now += 10s;
+  Progress p("steps", 100, {&out, true, clock.fn()});
+  p.clear();  // nothing drawn yet: nothing to erase
+  EXPECT_TRUE(out.str().empty());
+  clock.now += 2s;
+  p.advance();
+  ASSERT_NE(out.str().find("steps:   1% (1/100)"), std::string::npos) << out.str();
+  p.clear();
+  const std::string erased = out.str();
+  EXPECT_EQ(erased.substr(erased.size() - 4), "\r\x1b[K");
+  out << "[10:00:00] info: a log line\n";  // what a logger writes next
+  clock.now += 1ms;                        // well within the second between redraws
+  p.advance();
+  EXPECT_NE(out.str().find("a log line\n\rsteps:   2% (2/100)"), std::string::npos) << out.str();
+  std::ostringstream log;
+  Progress q("steps", 100, {&log, false, clock.fn()});
+  q.advance(50);
+  const std::string before = log.str();
+  q.clear();  // a log file has no line to erase
+  EXPECT_EQ(log.str(), before);
+}
+
 TEST(Progress, DisabledPrintsNothing) {
   std::ostringstream out;
   Progress::set_enabled(false);

@@ -184,6 +184,9 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     }
     spdlog::info("mill: restarted from {} at step {} ({:.4g} s of mill time)",
                  checkpoint.restart.string(), sim.step_count(), sim.time());
+    if (loop.sampling) {  // the warm-up's length is known now
+      progress.set_total(static_cast<std::size_t>(loop.revolution * steps_per_rev + sample_steps));
+    }
     progress.resume(static_cast<std::size_t>(sim.step_count()));
   }
   const int64_t first_step = sim.step_count();
@@ -230,12 +233,28 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     loop.work = 0;
     const std::size_t n = result.revolution_power.size();
     bool done = loop.revolution >= warmup_max;
-    if (static_cast<double>(n) >= run.warmup_revolutions_min && n >= 2) {
-      const double a = result.revolution_power[n - 2], b = result.revolution_power[n - 1];
-      if (std::abs(b - a) <= run.power_tolerance * std::abs(b)) {
+    const double b = result.revolution_power[n - 1];
+    // A drum's revolution takes minutes to an hour: its power goes to the log as it ends, and
+    // with it how far it is from the one before (the steady test).
+    progress.clear();
+    if (n >= 2) {
+      const double a = result.revolution_power[n - 2];
+      spdlog::info(
+          "mill: warm-up revolution {} of at most {}: {:.4g} W ({:+.2f} % from the one "
+          "before; steady within {:.3g} %)",
+          n, warmup_max, b, 100 * (b - a) / std::abs(b), 100 * run.power_tolerance);
+      if (static_cast<double>(n) >= run.warmup_revolutions_min &&
+          std::abs(b - a) <= run.power_tolerance * std::abs(b)) {
         result.steady = true;
         done = true;
+        spdlog::info("mill: steady after {} warm-up revolutions; sampling {:.4g} s", n,
+                     sample_duration);
+        // The warm-up allowance not used is work the run will not do.
+        progress.set_total(
+            static_cast<std::size_t>(static_cast<int64_t>(n) * steps_per_rev + sample_steps));
       }
+    } else {
+      spdlog::info("mill: warm-up revolution {} of at most {}: {:.4g} W", n, warmup_max, b);
     }
     if (done) break;
     maybe_checkpoint();
@@ -279,6 +298,9 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     if (s + 1 == next_end) {
       const int64_t steps = next_end - revolution_end(next_revolution - 1);
       result.revolution_power.push_back(loop.revolution_work / (static_cast<double>(steps) * dt));
+      progress.clear();
+      spdlog::info("mill: sampled revolution {}: {:.4g} W", next_revolution,
+                   result.revolution_power.back());
       loop.revolution_work = 0;
       next_end = revolution_end(++next_revolution);
     }
@@ -290,6 +312,7 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     }
     if (loop.step < sample_steps) maybe_checkpoint();
   }
+  progress.advance(static_cast<std::size_t>(sample_steps % 1000));  // the sample's last steps
   check_finite();
   if (model.charge_shape) {
     ChargeShapeSeries& shape = result.charge_shape;

@@ -1,6 +1,8 @@
 // Mill DEM runs checked against what the physics requires (label: regression; ~1 min in all).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <array>
@@ -8,6 +10,7 @@
 #include <filesystem>
 #include <limits>
 #include <numbers>
+#include <sstream>
 #include <string>
 
 #include <unistd.h>
@@ -60,6 +63,44 @@ TEST(MillRun, PlanetaryCollisionEnergyGrowsWithDiskSpeed) {
     EXPECT_GT(mean, 1.3 * previous) << rpm << " rpm";
     previous = mean;
   }
+}
+
+// A drum's revolution can take an hour: the log gets each revolution's power as it ends, the
+// warm-up's with its distance from the one before, and says when the power is steady.
+TEST(MillRun, LogsEveryRevolutionsPowerAndWhenItIsSteady) {
+  std::ostringstream log;
+  auto previous = spdlog::default_logger();
+  spdlog::set_default_logger(std::make_shared<spdlog::logger>(
+      "capture", std::make_shared<spdlog::sinks::ostream_sink_st>(log)));
+  // A loose tolerance, so that the warm-up ends at its second revolution of at most 5.
+  MillConfig c = config_of(R"([mill]
+kind = "planetary"
+[run]
+time_step_fraction = 0.04
+warmup_revolutions_min = 2
+warmup_revolutions_max = 5
+power_tolerance = "90 %"
+sample_revolutions = 2
+)");
+  MillModel m = build_mill(c);
+  const MillRunResult r = run_mill(m, c.run);
+  spdlog::set_default_logger(previous);
+  ASSERT_TRUE(r.steady);
+  ASSERT_EQ(r.revolution_power.size(), 4u);
+  const std::vector<double>& p = r.revolution_power;
+  const std::string text = log.str();
+  for (const std::string& line :
+       {fmt::format("mill: warm-up revolution 1 of at most 5: {:.4g} W\n", p[0]),
+        fmt::format("mill: warm-up revolution 2 of at most 5: {:.4g} W ({:+.2f} % from the one "
+                    "before; steady within 90 %)\n",
+                    p[1], 100 * (p[1] - p[0]) / p[1]),
+        fmt::format("mill: steady after 2 warm-up revolutions; sampling {:.4g} s\n",
+                    2 * m.revolution_period),
+        fmt::format("mill: sampled revolution 1: {:.4g} W\n", p[2]),
+        fmt::format("mill: sampled revolution 2: {:.4g} W\n", p[3])}) {
+    EXPECT_NE(text.find(line), std::string::npos) << line << " not in:\n" << text;
+  }
+  EXPECT_EQ(text.find("revolution 3 of"), std::string::npos) << text;
 }
 
 // At steady state the power the bowl walls put into the charge is what the contacts dissipate.
