@@ -147,7 +147,12 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
   const double sample_duration =
       run.sample_time > 0 ? run.sample_time : run.sample_revolutions * model.revolution_period;
   const auto sample_steps = static_cast<int64_t>(std::ceil(sample_duration / dt));
-  Progress progress("mill", static_cast<std::size_t>(warmup_max * steps_per_rev + sample_steps));
+  // The run's steps with a warm-up of `revolutions`: at first the whole allowance, then, once the
+  // warm-up is steady, the revolutions it took.
+  const auto run_steps = [&](int64_t revolutions) {
+    return static_cast<std::size_t>(revolutions * steps_per_rev + sample_steps);
+  };
+  Progress progress("mill", run_steps(warmup_max));
   const auto start = std::chrono::steady_clock::now();
 
   auto wall_power = [&] { return model.wall_power(); };
@@ -185,7 +190,7 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
     spdlog::info("mill: restarted from {} at step {} ({:.4g} s of mill time)",
                  checkpoint.restart.string(), sim.step_count(), sim.time());
     if (loop.sampling) {  // the warm-up's length is known now
-      progress.set_total(static_cast<std::size_t>(loop.revolution * steps_per_rev + sample_steps));
+      progress.set_total(run_steps(loop.revolution));
     }
     progress.resume(static_cast<std::size_t>(sim.step_count()));
   }
@@ -249,9 +254,7 @@ MillRunResult run_mill(MillModel& model, const RunParameters& run,
         done = true;
         spdlog::info("mill: steady after {} warm-up revolutions; sampling {:.4g} s", n,
                      sample_duration);
-        // The warm-up allowance not used is work the run will not do.
-        progress.set_total(
-            static_cast<std::size_t>(static_cast<int64_t>(n) * steps_per_rev + sample_steps));
+        progress.set_total(run_steps(static_cast<int64_t>(n)));
       }
     } else {
       spdlog::info("mill: warm-up revolution {} of at most {}: {:.4g} W", n, warmup_max, b);
