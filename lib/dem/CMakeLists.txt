@@ -3,7 +3,7 @@
 add_library(clinker_dem
   contact_laws.cc neighbor_list.cc pair_search_wide.cc particles.cc simulation.cc walls.cc
   checkpoint.cc
-  batch_kernel.cc granular_bench.cc bench_command.cc)
+  batch_kernel.cc batch_linear.cc granular_bench.cc bench_command.cc)
 add_library(clinker::dem ALIAS clinker_dem)
 target_include_directories(clinker_dem PUBLIC ${PROJECT_SOURCE_DIR}/lib)
 target_link_libraries(clinker_dem

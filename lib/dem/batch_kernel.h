@@ -1,5 +1,8 @@
-// Batched pair loop for lammps_hertz_history (internal to lib/dem): the fast path of the
-// benchmark law with one material, with or without the energy terms and the collision ledger.
+// Batched pair loop (internal to lib/dem): the fast path of lammps_hertz_history (the benchmark
+// law) and of the linear law (the mills'), where every pair takes one row of the law's table,
+// with or without the energy terms and the collision ledger. The sweeps A, C and D are shared;
+// sweep B is the law's (lammps_law_batch here and in batch_kernel.cc, linear_law_batch in
+// batch_linear.cc).
 //
 // The generic loop (force_kernels.h) evaluates each touching pair as it meets it; its chain
 // sqrt → divide → law → Coulomb is latency-bound and branchy. Here a chunk of particles is
@@ -15,7 +18,7 @@
 // Every floating-point operation of LammpsHertzHistory::compute and of the generic loop is
 // performed on the same operands in the same order (packed IEEE operations round like scalar
 // ones, and no FMA is generated for generic x86-64), so the results are bitwise those of the
-// generic path; a test checks it.
+// generic path; tests check it for both laws (threads_test.cc).
 #pragma once
 
 #include <algorithm>
@@ -38,7 +41,7 @@ namespace clinker::dem::internal {
 
 // Scratch of one thread: structure of arrays, one entry per touching pair of the chunk.
 struct PairBatch {
-  static constexpr std::size_t kFields = 33;
+  static constexpr std::size_t kFields = 36;
   static constexpr std::size_t kChunk = 64;  // particles per chunk, at most
   std::size_t capacity = 0, pair_stride = 0;
   std::vector<double> storage;
@@ -50,6 +53,10 @@ struct PairBatch {
   // at each list build (only thread 0's batch holds it).
   bool uniform = false;
   double radius = 0, mass = 0;
+  // Whether every particle has one material, `material` (then a table of several materials,
+  // a mill's balls and walls, gives every pair the same row, and the batched loop may run).
+  bool one_material = false;
+  int32_t material = 0;
   int64_t checked_at_build = -1;
   // Whether chunks may hold up to kLarge slots (else kSmall): only where the larger scratch of
   // every thread is under 2 % of the particles' memory budget (400 bytes each), so that a small
@@ -115,6 +122,7 @@ enum BatchField : std::size_t {
   kFx, kFy, kFz,                            // force on i
   kTx, kTy, kTz,                            // tor = n × f_t
   kEn, kEs, kEel, kOv,                      // energy terms (normal, shear, elastic), overlap
+  kTjx, kTjy, kTjz,                         // linear law: j's torque term (kTx.. then i's)
   kBatchFields
 };
 // clang-format on
@@ -128,6 +136,7 @@ static_assert(kBatchFields == PairBatch::kFields);
 // Constants of a monodisperse system (PairBatch::uniform), as the generic loop computes them.
 struct UniformPair {
   double ri = 0, rj = 0, radsum = 0, r_eff = 0, m_eff = 0;
+  double inv_radsum = 0;  // the linear law's contact-point arms: 1 / (R_i + R_j)
   static UniformPair of(double radius, double mass) {
     UniformPair u;
     u.ri = radius;
@@ -135,6 +144,7 @@ struct UniformPair {
     u.radsum = radius + radius;
     u.r_eff = radius * radius / u.radsum;
     u.m_eff = mass * mass / (mass + mass);
+    u.inv_radsum = 1.0 / u.radsum;
     return u;
   }
 };
@@ -151,6 +161,27 @@ constexpr EnergyTerms energy_terms(bool account, bool ledger) {
 void lammps_law_batch(const LammpsHertzHistory::Params& p, bool update, double dt, double* const* f,
                       std::size_t n, EnergyTerms terms = EnergyTerms::kNone,
                       const UniformPair* uniform = nullptr, std::size_t stride = 0);
+
+// Sweep B for the linear law (batch_linear.cc): LinearSpringDashpot::compute over n entries, as
+// the generic loop fills its kinematics (contact-point arms), with its rolling couple and
+// adhesion; writes the force, the spring, i's torque term a_i tor - M_r (kTx..) and j's,
+// a_j tor + M_r (kTjx..), and the energy terms as lammps_law_batch does.
+void linear_law_batch(const LinearSpringDashpot::Params& p, bool update, double dt,
+                      double* const* f, std::size_t n, EnergyTerms terms = EnergyTerms::kNone,
+                      const UniformPair* uniform = nullptr, std::size_t stride = 0);
+
+// The batched law of `Law` (the laws that have one).
+template <class Law>
+inline void law_batch(const typename Law::Params& p, bool update, double dt, double* const* f,
+                      std::size_t n, EnergyTerms terms, const UniformPair* uniform,
+                      std::size_t stride) {
+  if constexpr (std::is_same_v<Law, LammpsHertzHistory>) {
+    lammps_law_batch(p, update, dt, f, n, terms, uniform, stride);
+  } else {
+    static_assert(std::is_same_v<Law, LinearSpringDashpot>);
+    linear_law_batch(p, update, dt, f, n, terms, uniform, stride);
+  }
+}
 
 // Sweep A1 over the slots of particles [b, e): the distance test, compacted without branches
 // into (slot, owner) of the touching pairs; returns their number. Slots that stopped touching
@@ -281,6 +312,8 @@ struct BatchLedger {
   std::vector<CollisionRecord>* records = nullptr;
 };
 
+// The fields start_life reads, as pair_pass fills them for a law with these arms.
+template <Arms kArms>
 inline ContactKinematics batch_kinematics(const double* const* f, std::size_t e, double ri,
                                           double rj) {
   ContactKinematics k;
@@ -289,9 +322,15 @@ inline ContactKinematics batch_kinematics(const double* const* f, std::size_t e,
   k.rinv = 1.0 / k.r;
   k.overlap = f[kOv][e];
   k.v_rel = Vec3{f[kVx][e], f[kVy][e], f[kVz][e]};
-  k.w_arm = Vec3{(ri * f[kWix][e] + rj * f[kWjx][e]) * k.rinv,
-                 (ri * f[kWiy][e] + rj * f[kWjy][e]) * k.rinv,
-                 (ri * f[kWiz][e] + rj * f[kWjz][e]) * k.rinv};
+  if constexpr (kArms == Arms::kRadius) {
+    k.w_arm = Vec3{(ri * f[kWix][e] + rj * f[kWjx][e]) * k.rinv,
+                   (ri * f[kWiy][e] + rj * f[kWjy][e]) * k.rinv,
+                   (ri * f[kWiz][e] + rj * f[kWjz][e]) * k.rinv};
+  } else {
+    const double radsum = ri + rj;
+    k.w_arm = (1.0 / radsum) * (ri * Vec3{f[kWix][e], f[kWiy][e], f[kWiz][e]} +
+                                rj * Vec3{f[kWjx][e], f[kWjy][e], f[kWjz][e]});
+  }
   return k;
 }
 
@@ -312,7 +351,7 @@ __attribute__((always_inline)) inline void add_dissipation(LifeSums& h, double n
 
 // A contact that starts in sweep C: its spring filed in `out`, and with kSums its life (start_life,
 // then this step's terms, as advance_life does). Returns its index in the thread's starts.
-template <bool kSums>
+template <bool kSums, Arms kArms>
 __attribute__((noinline)) uint32_t start_contact(ContactOut& out, uint32_t s, Vec3 xi,
                                                  double* const* f, std::size_t e, double ri,
                                                  double rj, double time) {
@@ -320,7 +359,7 @@ __attribute__((noinline)) uint32_t start_contact(ContactOut& out, uint32_t s, Ve
   if constexpr (kSums) {
     LifeSums& h = out.starts->life_sums.emplace_back();
     LifeStart& st = out.starts->life_start.emplace_back();
-    start_life(h, st, batch_kinematics(f, e, ri, rj), time);
+    start_life(h, st, batch_kinematics<kArms>(f, e, ri, rj), time);
     h.max_overlap = std::max(h.max_overlap, float(f[kOv][e]));
     add_dissipation(h, f[kEn][e], f[kEs][e]);
   }
@@ -333,7 +372,8 @@ __attribute__((noinline)) uint32_t start_contact(ContactOut& out, uint32_t s, Ve
 // loop does). With kSums (the ledger without splits): each contact's sums advanced in place as
 // advance_life does (the sums += this step's terms, the largest overlap kept), and a contact
 // that starts files its life in `out` too (start_life, then the same advance).
-template <bool kSerial, bool kEnergy, bool kUniform, bool kSums, std::size_t kCap>
+// kArms: the law's; with contact-point arms (the linear law) the law wrote both torque terms.
+template <bool kSerial, bool kEnergy, bool kUniform, bool kSums, std::size_t kCap, Arms kArms>
 __attribute__((noinline)) void scatter_pairs(
     const double* __restrict radius, const double* __restrict mass, Vec3* __restrict fo,
     Vec3* __restrict tq, uint32_t* __restrict contact, Vec3* __restrict shear, ContactOut& out,
@@ -355,6 +395,9 @@ __attribute__((noinline)) void scatter_pairs(
   [[maybe_unused]] const double* __restrict es = batch_field<kCap>(f, kEs);
   [[maybe_unused]] const double* __restrict eel = batch_field<kCap>(f, kEel);
   [[maybe_unused]] const double* __restrict ov = batch_field<kCap>(f, kOv);
+  [[maybe_unused]] const double* __restrict tjx = batch_field<kCap>(f, kTjx);
+  [[maybe_unused]] const double* __restrict tjy = batch_field<kCap>(f, kTjy);
+  [[maybe_unused]] const double* __restrict tjz = batch_field<kCap>(f, kTjz);
   // Pair e of particle i (radius ri): its spring, contact and life, the force and torque on j,
   // and i's sums (each from zero in pair order, as the generic loop sums them).
   auto pair_terms = [&](std::size_t e, double ri, Vec3& fi, Vec3& ti, double& e_normal,
@@ -380,14 +423,21 @@ __attribute__((noinline)) void scatter_pairs(
     } else {
       // Rare (a contact starts): out of line, so that the common path keeps its pointers in
       // registers.
-      cid = start_contact<kSums>(out, s, xi, f, e, ri, kUniform ? uniform_radius : radius[j], time);
+      cid = start_contact<kSums, kArms>(out, s, xi, f, e, ri, kUniform ? uniform_radius : radius[j],
+                                        time);
       contact[s] = cid;
     }
     const Vec3 force{fx[e], fy[e], fz[e]};
     const Vec3 tor{tx[e], ty[e], tz[e]};
     fi += force;
-    const Vec3 tj = (kUniform ? uniform_radius : radius[j]) * tor;
-    ti -= ri * tor;
+    Vec3 tj;
+    if constexpr (kArms == Arms::kRadius) {
+      tj = (kUniform ? uniform_radius : radius[j]) * tor;
+      ti -= ri * tor;
+    } else {
+      tj = Vec3{tjx[e], tjy[e], tjz[e]};
+      ti -= tor;  // a_i tor - M_r, as the law computed it
+    }
     if constexpr (kSerial) {
       fo[j] -= force;
       tq[j] -= tj;
@@ -458,7 +508,7 @@ __attribute__((noinline)) void scatter_pairs(
 // those of split contacts, the generic loop's order. A split can only happen with a finite
 // max_duration (t - t_start >= inf never holds), so with an infinite one the check is skipped and
 // the ended contacts' records go out in one run (and LifeStart is read only for those).
-template <bool kUniform>
+template <bool kUniform, Arms kArms>
 __attribute__((noinline)) void ledger_pairs(
     const double* __restrict radius, LifeSums* __restrict sums, LifeStart* __restrict starts,
     ContactOut& out, const uint32_t* __restrict slot, const uint32_t* __restrict owner,
@@ -495,7 +545,7 @@ __attribute__((noinline)) void ledger_pairs(
         out.starts->life_sums.emplace_back();
         out.starts->life_start.emplace_back();
         start_life(out.starts->life_sums.back(), out.starts->life_start.back(),
-                   batch_kinematics(f, e, ri, rj), time);
+                   batch_kinematics<kArms>(f, e, ri, rj), time);
       }
       LifeSums& h = was_touching ? sums[cid] : out.starts->life_sums.back();
       h.max_overlap = std::max(h.max_overlap, float(ov[e]));
@@ -509,7 +559,7 @@ __attribute__((noinline)) void ledger_pairs(
           const Particles& p = *c.particles;
           end_contacts_before(slot[e]);
           ledger.records->push_back(make_record(p, i, p.id[j], p.group[j], h, st, time, true));
-          start_life(h, st, batch_kinematics(f, e, ri, rj), time);
+          start_life(h, st, batch_kinematics<kArms>(f, e, ri, rj), time);
         }
       }
     }
@@ -517,18 +567,21 @@ __attribute__((noinline)) void ledger_pairs(
   }
 }
 
-// The batched pair pass over particles [begin, end): the same effects as
-// pair_pass<LammpsHertzHistory, true, kEnergy, kLedger, kSerial> followed (serial form) by the
+// The batched pair pass over particles [begin, end) of a law with a batched sweep B (law_batch):
+// the same effects as pair_pass<LawTable<Law>, true, kEnergy, kLedger, kSerial> (or a table of
+// several materials where every particle has one, whose pairs then all take `params`) followed
+// (serial form) by the
 // gravity loop: f_i += m_i g right after particle i's last pair term, which is where the
 // generic code's separate gravity loop finds f_i final too.
 // With the ledger and no splits (an infinite max_duration), the contacts' sums are advanced in
 // the scatter (read, advanced and written back next to ξ) and sweep D is not needed: the ended
 // contacts' records go out after the scatter, in slot order.
-template <bool kSerial, bool kEnergy, bool kLedger, bool kUniform>
-void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory::Params& params,
-                                 std::size_t begin, std::size_t end, ContactOut& out, Vec3 gravity,
-                                 PairBatch& batch, std::vector<CollisionRecord>* records,
-                                 const PairBatch& shape) {
+template <class Law, bool kSerial, bool kEnergy, bool kLedger, bool kUniform>
+void pair_pass_batched_as(const PassContext& c, const typename Law::Params& params,
+                          std::size_t begin, std::size_t end, ContactOut& out, Vec3 gravity,
+                          PairBatch& batch, std::vector<CollisionRecord>* records,
+                          const PairBatch& shape) {
+  constexpr Arms kArms = Law::kArms;
   constexpr std::size_t kChunk = PairBatch::kChunk;
   Particles& p = *c.particles;
   NeighborList& nl = *c.list;
@@ -550,9 +603,9 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
             p.mass.data(), nl.neighbor.data(), nl.image.data(), nl.contact.data(),
             nl.contact_shear.data(), shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
             batch.contact.data(), batch.f, n);
-        lammps_law_batch(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, true),
-                         kUniform ? &u : nullptr, kCap);
-        scatter_pairs<kSerial, kEnergy, kUniform, true, kCap>(
+        law_batch<Law>(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, true),
+                       kUniform ? &u : nullptr, kCap);
+        scatter_pairs<kSerial, kEnergy, kUniform, true, kCap, kArms>(
             p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
             nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(),
             batch.j.data(), batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri, batch.own,
@@ -572,17 +625,17 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
                                  nl.image.data(), nl.contact.data(), nl.contact_shear.data(),
                                  shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
                                  batch.contact.data(), batch.f, n);
-    lammps_law_batch(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, kLedger),
-                     kUniform ? &u : nullptr, kCap);
-    scatter_pairs<kSerial, kEnergy, kUniform, false, kCap>(
+    law_batch<Law>(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, kLedger),
+                   kUniform ? &u : nullptr, kCap);
+    scatter_pairs<kSerial, kEnergy, kUniform, false, kCap, kArms>(
         p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
         nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(), batch.j.data(),
         batch.contact.data(), batch.f, n, b, e_end, c.energy, u.ri, batch.own);
     if constexpr (kLedger) {
-      ledger_pairs<kUniform>(p.radius.data(), nl.contact_sums.data(), nl.contact_start.data(), out,
-                             batch.slot.data(), batch.i.data(), batch.j.data(),
-                             batch.contact.data(), batch.f, n, ledger, batch.reset.data(),
-                             batch.reset_owner.data(), batch.reset_contact.data(), n_reset, u.ri);
+      ledger_pairs<kUniform, kArms>(
+          p.radius.data(), nl.contact_sums.data(), nl.contact_start.data(), out, batch.slot.data(),
+          batch.i.data(), batch.j.data(), batch.contact.data(), batch.f, n, ledger,
+          batch.reset.data(), batch.reset_owner.data(), batch.reset_contact.data(), n_reset, u.ri);
     }
   };
   for (std::size_t b = begin; b < end;) {
@@ -626,17 +679,16 @@ void lammps_pair_pass_batched_as(const PassContext& c, const LammpsHertzHistory:
   }
 }
 
-template <bool kSerial, bool kEnergy, bool kLedger>
-void lammps_pair_pass_batched(const PassContext& c, const LammpsHertzHistory::Params& params,
-                              std::size_t begin, std::size_t end, ContactOut& out, Vec3 gravity,
-                              PairBatch& batch, std::vector<CollisionRecord>* records,
-                              const PairBatch& shape) {
+template <class Law, bool kSerial, bool kEnergy, bool kLedger>
+void pair_pass_batched(const PassContext& c, const typename Law::Params& params, std::size_t begin,
+                       std::size_t end, ContactOut& out, Vec3 gravity, PairBatch& batch,
+                       std::vector<CollisionRecord>* records, const PairBatch& shape) {
   if (shape.uniform) {
-    lammps_pair_pass_batched_as<kSerial, kEnergy, kLedger, true>(c, params, begin, end, out,
-                                                                 gravity, batch, records, shape);
+    pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, true>(c, params, begin, end, out, gravity,
+                                                               batch, records, shape);
   } else {
-    lammps_pair_pass_batched_as<kSerial, kEnergy, kLedger, false>(c, params, begin, end, out,
-                                                                  gravity, batch, records, shape);
+    pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, false>(c, params, begin, end, out, gravity,
+                                                                batch, records, shape);
   }
 }
 

@@ -74,7 +74,8 @@ struct ContactForce {
 // cylinder of radius R_w, I_i (R_w / (R_w - R_i))²). A quarter, because a particle's contacts
 // add up: one limit per contact (a whole I*) still let a clinker particle nipped between balls
 // and the wall chatter, and the P6's contacts booked 19 % more than its walls put in (3.2 % with
-// the quarter, 4.3 % without rolling resistance: docs/mill.md). With the quarter up to eight
+// the quarter, 4.3 % without rolling resistance: docs/mill-studies.md, "P6 with clinker: rolling
+// resistance and a finer feed"). With the quarter up to eight
 // contacts as heavy as a wall cannot reverse a particle's spin. Our regularisation; the
 // spring-dashpot form (Ai et al.'s model C) is not built.
 inline Vec3 rolling_torque(double mu_r, double r_eff, double m_eff, double fn, Vec3 w_rel,

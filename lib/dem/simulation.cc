@@ -399,6 +399,18 @@ void Simulation::balance_ranges(int threads) {
   busy_steps_ = 0;
 }
 
+namespace {
+// A single-law table's law; void for a table of per-pair laws (which has no batched loop).
+template <class Table>
+struct TableLaw {
+  using type = void;
+};
+template <class L>
+struct TableLaw<LawTable<L>> {
+  using type = L;
+};
+}  // namespace
+
 template <class Table, bool kOne, bool kEnergy, bool kLedger>
 bool Simulation::force_pass(const Table& table, bool update_history, bool advance,
                             std::vector<std::vector<CollisionRecord>>& records) {
@@ -447,12 +459,15 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     }
   };
 
-  // The benchmark law with one material has a batched, vectorised pair loop with bitwise the
-  // same results (batch_kernel.h).
-  constexpr bool kBatchable = std::is_same_v<Table, LawTable<LammpsHertzHistory>> && kOne;
-  const bool batched = kBatchable && options_.batched_kernels;
+  // lammps_hertz_history and the linear law have a batched, vectorised pair loop with bitwise
+  // the same results (batch_kernel.h): with one material, or with several (a mill's balls and
+  // walls) where every particle has the same one, so that every pair takes one row.
+  using Law = typename TableLaw<Table>::type;
+  constexpr bool kBatchable =
+      std::is_same_v<Law, LammpsHertzHistory> || std::is_same_v<Law, LinearSpringDashpot>;
   if (kBatchable && int(pair_batches_.size()) < threads) pair_batches_.resize(std::size_t(threads));
-  if (batched && pair_batches_[0].checked_at_build != stats_.list_builds) {
+  if (kBatchable && options_.batched_kernels &&
+      pair_batches_[0].checked_at_build != stats_.list_builds) {
     internal::PairBatch& shape = pair_batches_[0];
     shape.checked_at_build = stats_.list_builds;
     shape.uniform = n > 0;
@@ -461,9 +476,24 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     for (std::size_t i = 0; i < n && shape.uniform; ++i) {
       shape.uniform = p.radius[i] == shape.radius && p.mass[i] == shape.mass;
     }
+    shape.one_material = n > 0;
+    shape.material = n > 0 ? p.material[0] : 0;
+    for (std::size_t i = 0; i < n && shape.one_material; ++i) {
+      shape.one_material = p.material[i] == shape.material;
+    }
     shape.large_chunks = internal::PairBatch::large_chunks_fit(n, threads);
     shape.wide_cull = internal::wide_available(n);
   }
+  const bool batched =
+      kBatchable && options_.batched_kernels && (kOne || pair_batches_[0].one_material);
+  // The one row every pair takes in the batched loop.
+  auto batch_params = [&]() -> const auto& {
+    if constexpr (kBatchable) {
+      return kOne ? table.pair[0] : table.at(pair_batches_[0].material, pair_batches_[0].material);
+    } else {
+      return table;
+    }
+  };
   if (contact_starts_.size() != std::size_t(threads)) contact_starts_.resize(std::size_t(threads));
   // The force and torque accumulators start at zero, each thread's range zeroed by that thread
   // (the lines are in its cache from the last pass).
@@ -478,8 +508,8 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     internal::ContactOut serial{nullptr, &contact_starts_[0]};
     if (batched) {
       if constexpr (kBatchable) {
-        internal::lammps_pair_pass_batched<true, kEnergy, kLedger>(
-            ctx, table.pair[0], 0, n, serial, options_.gravity, pair_batches_[0],
+        internal::pair_pass_batched<Law, true, kEnergy, kLedger>(
+            ctx, batch_params(), 0, n, serial, options_.gravity, pair_batches_[0],
             kLedger ? &records[0] : nullptr, pair_batches_[0]);
       }
     } else {
@@ -541,8 +571,8 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
                                list_.gathered_slots().data(), list_.gathered_slot_begin()[t]};
       if (batched) {
         if constexpr (kBatchable) {
-          internal::lammps_pair_pass_batched<false, kEnergy, kLedger>(
-              ctx, table.pair[0], begin, end, out, options_.gravity, pair_batches_[t],
+          internal::pair_pass_batched<Law, false, kEnergy, kLedger>(
+              ctx, batch_params(), begin, end, out, options_.gravity, pair_batches_[t],
               kLedger ? &records[t] : nullptr, pair_batches_[0]);
         }
       } else {

@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <limits>
 #include <memory>
+#include <optional>
+#include <string>
 #include <tuple>
 #include <vector>
 
@@ -32,6 +34,14 @@ struct BoxSetup {
   int lattice = 10;             // spheres per side in x and y (6 in z)
   double first_layer = 1.3e-3;  // m, the lowest centres' height
   bool energy = false;
+  double max_duration = 2e-5;  // s, the ledger's split (with records)
+  // The contact model (default: Hertz-Mindlin, one material), and its batched loops on or off.
+  std::optional<ContactModel> model;
+  bool batched = true;
+  double radius_min = 0.8;   // radii kRadius (radius_min + 0.3 u), u uniform in [0, 1)
+  bool uniform = false;      // instead every sphere of radius kRadius (radius_min + 0.15)
+  int second_material = -1;  // >= 0: every fifth sphere has this material (the rest 0)
+  int wall_material = 0;
 };
 
 // 600 spheres (lattice 10) of random radii flying about in a box with a floor, a moving lid
@@ -46,9 +56,10 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   o.resort_order = s.resort_order;
   o.integrate_orientation = true;
   o.track_energy = s.energy;
+  o.batched_kernels = s.batched;
   if (s.records) {
     o.ledger.enabled = true;
-    o.ledger.max_duration = 2e-5;
+    o.ledger.max_duration = s.max_duration;
     o.ledger.consumer = [r = s.records](std::span<const CollisionRecord> in) {
       r->insert(r->end(), in.begin(), in.end());
     };
@@ -58,12 +69,15 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
   const double side = s.lattice * 2.4e-3;
   d.hi = {side, side, 0.03};
   d.periodic = {s.periodic, s.periodic, false};
-  auto sim = std::make_unique<Simulation>(d, single_material<HertzMindlin>(hertz(0.5, 0.6)), o);
+  auto sim = std::make_unique<Simulation>(
+      d, s.model ? *s.model : single_material<HertzMindlin>(hertz(0.5, 0.6)), o);
   Wall floor;
   floor.geometry = PlaneWall{{0, 0, 0}, {0, 0, 1}, 0};
+  floor.material = s.wall_material;
   sim->add_wall(floor);
   Wall lid;
   lid.geometry = PlaneWall{{0, 0, 0.02}, {0, 0, -1}, 0};
+  lid.material = s.wall_material;
   lid.motion.stages.push_back(
       MotionStage{{0.5 * side, 0.5 * side, 0}, {0, 0, 1}, 30.0, 0, {0, 0, -0.5}});
   sim->add_wall(lid);
@@ -72,7 +86,9 @@ std::unique_ptr<Simulation> agitated_box(const BoxSetup& s) {
     for (int iy = 0; iy < s.lattice; ++iy)
       for (int iz = 0; iz < 6; ++iz, ++k) {
         ParticleInit p;
-        p.radius = kRadius * (0.8 + 0.3 * counter_uniform(11, 0, k, 9));
+        p.radius =
+            kRadius * (s.radius_min + (s.uniform ? 0.15 : 0.3 * counter_uniform(11, 0, k, 9)));
+        if (s.second_material >= 0 && k % 5 == 0) p.material = s.second_material;
         p.density = kDensity;
         p.position = {(ix + 0.5) * 2.4e-3, (iy + 0.5) * 2.4e-3, s.first_layer + iz * 2.4e-3};
         for (int a = 0; a < 3; ++a) {
@@ -244,6 +260,93 @@ TEST(Reproducibility, BatchedLammpsLoopEqualsTheGenericLoopBitwise) {
         for (std::size_t m = 0; m < records[0].size(); ++m) {
           ASSERT_EQ(std::memcmp(&records[0][m], &records[k][m], sizeof(CollisionRecord)), 0)
               << "run " << k << ", record " << m;
+        }
+      }
+    }
+  }
+}
+
+TEST(Reproducibility, BatchedLinearLoopEqualsTheGenericLoopBitwise) {
+  // The linear law (the mills') runs the batched loop (batch_kernel.h, batch_linear.cc) unless
+  // batched_kernels is off: with one material, or with two (balls and walls, as a mill's table)
+  // where every sphere has the same one. The agitated box (600 spheres of random radii, or of
+  // one radius for the loop's monodisperse form; floor and moving lid of material 1; rebuilds,
+  // re-sorts, periodic images) with friction, a rolling couple, adhesion and, in one model, a
+  // tensile force: states, energy accounts and collision records (split at 2e-5 s, or never,
+  // where the loop advances the lives' sums in its scatter) bitwise the generic loop's, with
+  // 1 and 2 threads. A sphere of another material in the batch's table makes the pass take the
+  // generic loop (checked to stay bitwise too, trivially).
+  LinearSpringDashpot::Params balls;
+  balls.kn = 2e4;
+  balls.kt = 0.8 * balls.kn;
+  balls.zeta_n = damping_ratio_for_restitution(0.6);
+  balls.zeta_t = 0.5 * balls.zeta_n;
+  balls.friction = 0.5;
+  balls.rolling_friction = 0.05;
+  balls.work_of_adhesion = 0.02;
+  LinearSpringDashpot::Params walls = balls;
+  walls.friction = 0.3;
+  walls.rolling_friction = 0.0;
+  walls.work_of_adhesion = 0.0;
+  LinearSpringDashpot::Params tensile = balls;
+  tensile.allow_tensile = true;
+  tensile.rolling_friction = 0.0;
+  tensile.work_of_adhesion = 0.0;
+  struct Case {
+    std::string name;
+    ContactModel model;
+    bool uniform;
+    int second_material;
+  };
+  const std::vector<Case> cases = {
+      {"two materials", make_contact_model(2, {balls, walls, walls, walls}), false, -1},
+      {"two materials, one radius", make_contact_model(2, {balls, walls, walls, walls}), true, -1},
+      {"one material, tensile", single_material<LinearSpringDashpot>(tensile), false, -1},
+      {"a sphere of the walls' material (generic)",
+       make_contact_model(2, {balls, walls, walls, walls}), false, 1},
+  };
+  for (const Case& c : cases) {
+    for (const double max_duration : {2e-5, std::numeric_limits<double>::infinity()}) {
+      std::vector<std::vector<double>> states;
+      std::vector<std::vector<CollisionRecord>> records;
+      records.reserve(4);
+      std::vector<EnergyAccount> energies;
+      std::size_t touching = SIZE_MAX;
+      for (auto [threads, batched] :
+           {std::pair{1, true}, std::pair{2, true}, std::pair{1, false}, std::pair{2, false}}) {
+        BoxSetup s;
+        s.threads = threads;
+        s.model = c.model;
+        s.batched = batched;
+        s.uniform = c.uniform;
+        s.radius_min = 1.0;  // radii 1.0-1.3 mm on the 2.4 mm lattice: a dense, busy box
+        s.second_material = c.second_material;
+        s.wall_material = n_materials(c.model) - 1;
+        s.energy = true;
+        s.max_duration = max_duration;
+        records.emplace_back();
+        s.records = &records.back();
+        auto sim = agitated_box(s);
+        sim->run(6000);
+        states.push_back(state_by_id(*sim));
+        energies.push_back(sim->energy());
+        EXPECT_GT(sim->statistics().list_builds, 5) << c.name;
+        EXPECT_GT(sim->statistics().resorts, 2) << c.name;
+        touching = std::min(touching, sim->neighbors().n_touching());
+      }
+      EXPECT_GT(touching, 40u) << c.name;
+      for (std::size_t k = 1; k < states.size(); ++k) {
+        EXPECT_TRUE(bitwise_equal(states[0], states[k]))
+            << c.name << ", run " << k << ", max_duration " << max_duration;
+        EXPECT_EQ(std::memcmp(&energies[0], &energies[k], sizeof(EnergyAccount)), 0)
+            << c.name << ", run " << k;
+      }
+      ASSERT_GT(records[0].size(), 100u) << c.name;
+      for (std::size_t k = 1; k < records.size(); ++k) {
+        ASSERT_EQ(records[0].size(), records[k].size()) << c.name << ", run " << k;
+        for (std::size_t m = 0; m < records[0].size(); ++m) {
+          ASSERT_EQ(std::memcmp(&records[0][m], &records[k][m], sizeof(CollisionRecord)), 0)
+              << c.name << ", run " << k << ", record " << m;
         }
       }
     }
