@@ -24,6 +24,9 @@
 // chamber 1 settled 2 s, window 0.05 s: 1.38e7 particle-steps per CPU s (1.15x main's, bitwise
 // the same), 20 revolutions projected at 26 min on one core, >= 12.8 min on two: not <= 10 min.
 // Chamber 2 settled 0.6 s, window 0.01 s: 4.8e6 per CPU s (1.05x main's).
+// Since the linear law's batched pair loop (2026-12-25, docs/mill-studies.md, "The linear law's
+// batched loop"): chamber 1, 1 thread, 1.41x the generic loop's rate; 2 threads, the benchmark's
+// step and skin, 1.18-1.20x (2.1e7); chamber 2, 2 threads, 1.53-1.62x (1.5e7); digests equal.
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
