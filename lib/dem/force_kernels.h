@@ -384,7 +384,12 @@ void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geo
   const WallCore core = wall_core(geometry);
   const Vec3 core_point = c.moving ? pose.to_world(core.point) : core.point;
   const Vec3 core_axis = c.moving ? pose.direction_to_world(core.axis) : core.axis;
-  const bool use_core = core.radius > 0.0 && c.wall->skip_core;
+  // A plane's reach instead (a bowl's bottom and lid: most of a planetary charge lies on the
+  // shell, away from both), in the world frame too (plane_reach, walls.h).
+  constexpr bool kPlane = std::is_same_v<Geometry, PlaneWall>;
+  PlaneReach reach;
+  if constexpr (kPlane) reach = plane_reach(geometry, pose, c.moving);
+  const bool use_core = (kPlane || core.radius > 0.0) && c.wall->skip_core;
   // One particle's full test and contact.
   auto one = [&](std::size_t i) __attribute__((always_inline)) {
     const Vec3 xi = p.position[i];
@@ -486,9 +491,14 @@ void wall_pass(const WallPassContext& c, const Table& table, const Geometry& geo
     const std::size_t last = std::min(end, first + kChunk);
     std::size_t n_near = 0;
     for (std::size_t i = first; i < last; ++i) {
-      const Vec3 w = x[i] - core_point;
-      const bool keep = !outside_reach(core, norm2(w - dot(w, core_axis) * core_axis), radius[i]) |
-                        (c.touch[i] != 0);
+      bool out;
+      if constexpr (kPlane) {
+        out = beyond_reach(reach, x[i], radius[i]);
+      } else {
+        const Vec3 w = x[i] - core_point;
+        out = outside_reach(core, norm2(w - dot(w, core_axis) * core_axis), radius[i]);
+      }
+      const bool keep = !out | (c.touch[i] != 0);
       near[n_near] = uint32_t(i - first);
       n_near += keep;
     }

@@ -269,14 +269,38 @@ inline bool outside_reach(const WallCore& core, double rho2, double r) {
   return (clear > 0.0) & (rho2 < (1.0 - 1e-9) * clear * clear);  // & : no branch in a sweep
 }
 
+// A plane's reach in the world frame: its point and normal moved with the wall once per pass,
+// and the length scale of the round-off between the world-frame distance d_w = (x - p_w)·n_w and
+// the body-frame d the geometry computes (to_body's rotation and both dot products: a few ulps
+// of |x| + |origin| + |p| + |p_w|, ~1e-15 of it). A centre with |d_w| >= r + 1e-9 (|x|_1 + scale)
+// has |d| >= r, so PlaneWall::contact finds no contact: skipping it changes no result, bit for
+// bit (the margin is six orders of magnitude above the round-off).
+struct PlaneReach {
+  Vec3 point, normal;
+  double scale = 0;  // |origin|_1 + |p|_1 + |p_w|_1
+};
+inline double norm1(Vec3 a) { return std::fabs(a.x) + std::fabs(a.y) + std::fabs(a.z); }
+inline PlaneReach plane_reach(const PlaneWall& w, const Pose& pose, bool moving) {
+  PlaneReach r;
+  r.point = moving ? pose.to_world(w.point) : w.point;
+  r.normal = moving ? pose.direction_to_world(w.normal) : w.normal;
+  r.scale = (moving ? norm1(pose.origin) : 0.0) + norm1(w.point) + norm1(r.point);
+  return r;
+}
+inline bool beyond_reach(const PlaneReach& reach, Vec3 x, double r) {
+  const double d = dot(x - reach.point, reach.normal);
+  return std::fabs(d) >= r + 1e-9 * (norm1(x) + reach.scale);
+}
+
 struct Wall {
   std::string name;
   WallGeometry geometry;
   RigidMotion motion;
   int material = 0;
   int group = -1;  // pair kind for the ledger; -1: "wall"
-  // Skip the particles inside the geometry's core (WallCore) without the full test; the results
-  // are bitwise the same either way (off only to test that).
+  // Skip the particles inside the geometry's core (WallCore), or beyond a plane's reach
+  // (PlaneReach), without the full test; the results are bitwise the same either way (off only
+  // to test that).
   bool skip_core = true;
 };
 

@@ -1,7 +1,8 @@
-// The wall pass skips the particles inside a wall's core (lib/dem/walls.h, WallCore) with one
-// distance test in the world frame. These tests check that the skipping can only leave out
-// particles the full test would not have touched (so that results are bitwise those of the full
-// test), and that balls at the shell and at the lifters still get their contacts.
+// The wall pass skips the particles inside a wall's core (lib/dem/walls.h, WallCore), or beyond
+// a plane's reach (PlaneReach), with one distance test in the world frame. These tests check that
+// the skipping can only leave out particles the full test would not have touched (so that results
+// are bitwise those of the full test), and that balls at the shell and at the lifters still get
+// their contacts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -77,6 +78,54 @@ TEST(WallCore, SkippedCentresNeverTouchTheShellOrTheLifters) {
   expect_skipped_never_touch(dem::LifterBarsWall{kR, kBars, kBarHeight, kBarWidth}, kR - kBarHeight,
                              &skips);
   EXPECT_GT(skips, 30000);
+}
+
+// A planetary mill's pose (the P6's: a disk turning about the mill axis, the bowl about its own
+// at 60.8 mm, 1 : -1.82), at an arbitrary instant.
+dem::RigidMotion planetary_motion() {
+  dem::RigidMotion m;
+  const double disk = 400 * 2 * M_PI / 60;
+  m.stages.push_back({{0, 0, 0}, {0, 0, 1}, disk, 0.2, {}});
+  m.stages.push_back({{0.0608, 0, 0}, {0, 0, 1}, -1.82 * disk, 0.7, {}});
+  return m;
+}
+
+// A plane's reach (walls.h, PlaneReach), the bowl's bottom and lid and a tilted plane: centres
+// in a thin band about |d| = r on both sides, in the body frame of a turning bowl; none that the
+// world-frame test skips may touch the plane in the body frame, and none within 1e-8 r of the
+// bound is skipped (the margin, not the last bits, decides there).
+TEST(WallCore, SkippedCentresNeverTouchAPlane) {
+  const dem::Pose pose = planetary_motion().pose_at(0.0371);
+  const double n3 = 1.0 / std::sqrt(14.0);
+  const dem::PlaneWall planes[] = {{{0, 0, -0.032}, {0, 0, 1}, 0.05},
+                                   {{0, 0, 0.032}, {0, 0, -1}, 0.05},
+                                   {{0.01, 0.02, 0}, {n3, 2 * n3, 3 * n3}, 0}};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const dem::PlaneWall& g : planes) {
+    const dem::PlaneReach reach = dem::plane_reach(g, pose, true);
+    // Two directions along the plane.
+    const Vec3 a = dem::normalized(
+        dem::cross(g.normal, std::fabs(g.normal.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0}));
+    const Vec3 b = dem::cross(g.normal, a);
+    int skips = 0, near_bound_skips = 0;
+    for (int n = 0; n < 100000; ++n) {
+      const double r = 0.001 + 0.009 * unit(rng);
+      const double e =
+          n % 50 == 0 ? 0.0 : (unit(rng) < 0.5 ? -1 : 1) * std::pow(10.0, -2 - 14 * unit(rng));
+      const double d = (n % 3 == 0 ? -1 : 1) * r * (1.0 + e);  // a third beyond the plane
+      const Vec3 xb = g.point + d * g.normal + (0.045 * (2 * unit(rng) - 1)) * a +
+                      (0.03 * (2 * unit(rng) - 1)) * b;
+      const Vec3 x = pose.to_world(xb);
+      if (!dem::beyond_reach(reach, x, r)) continue;
+      ++skips;
+      if (std::fabs(e) < 1e-8) ++near_bound_skips;
+      EXPECT_FALSE(g.contact(pose.to_body(x), r).has_value())
+          << "skipped a touching centre at d = " << d << ", r = " << r;
+    }
+    EXPECT_GT(skips, 10000);  // about a sixth of the centres lie beyond the margin
+    EXPECT_EQ(near_bound_skips, 0);
+  }
 }
 
 // The bars' cos/sin table gives bitwise the contact the trigonometry gives (a wall built
@@ -214,6 +263,84 @@ TEST(WallCore, DrumRunIsBitwiseTheSameWithAndWithoutSkipping) {
   EXPECT_TRUE(bitwise_equal(full.loads, skip.loads));
   EXPECT_TRUE(bitwise_equal(full.state, skip2.state));
   EXPECT_TRUE(bitwise_equal(full.records, skip2.records));
+  EXPECT_TRUE(bitwise_equal(full.loads, skip2.loads));
+}
+
+// A turning planetary bowl (shell, bottom and lid) with 3-4 mm particles thrown about in it:
+// contacts with all three walls begin and end; the run is bitwise the same with and without
+// the walls' skipping (the planes' reach and the shell's core), with 1 and 2 threads.
+struct BowlRun {
+  std::vector<double> state, loads;
+  int64_t plane_records = 0;
+};
+BowlRun run_bowl(bool skip, int threads) {
+  auto table = soft_linear_table(0.4);
+  table.n_materials = 1;
+  dem::SimulationOptions o;
+  o.dt = 1e-5;
+  o.gravity = {0, 0, -9.80665};
+  o.skin = 0.0005;
+  o.threads = threads;
+  BowlRun out;
+  o.ledger.enabled = true;
+  o.ledger.consumer = [&out](std::span<const dem::CollisionRecord> records) {
+    for (const auto& r : records) out.plane_records += r.id_b == -2 || r.id_b == -3;
+  };
+  dem::Domain domain;
+  domain.lo = {-0.2, -0.2, -0.04};
+  domain.hi = {0.2, 0.2, 0.04};
+  dem::Simulation sim(domain, table, o);
+  const dem::Pose start = planetary_motion().pose_at(0);
+  const dem::WallGeometry walls[] = {dem::CylinderInsideWall{{0, 0, 0}, {0, 0, 1}, 0.05, 0},
+                                     dem::PlaneWall{{0, 0, -0.032}, {0, 0, 1}, 0.05},
+                                     dem::PlaneWall{{0, 0, 0.032}, {0, 0, -1}, 0.05}};
+  for (const auto& geometry : walls) {
+    dem::Wall w;
+    w.geometry = geometry;
+    w.motion = planetary_motion();
+    w.skip_core = skip;
+    sim.add_wall(w);
+  }
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  int64_t id = 0;
+  for (int k = 0; k < 300; ++k) {
+    dem::ParticleInit p;
+    const double rho = 0.04 * std::sqrt(unit(rng)), phi = 2 * M_PI * unit(rng);
+    p.position =
+        start.to_world({rho * std::cos(phi), rho * std::sin(phi), 0.05 * unit(rng) - 0.025});
+    p.velocity = {0.5 * (2 * unit(rng) - 1), 0.5 * (2 * unit(rng) - 1), 2 * (2 * unit(rng) - 1)};
+    p.radius = 0.0015 + 0.0005 * unit(rng);
+    p.density = 3150;
+    p.id = id++;
+    sim.add_particle(p);
+  }
+  for (int step = 0; step < 2000; ++step) {
+    sim.step();
+    for (std::size_t w = 0; w < 3; ++w) {
+      const dem::WallLoad& l = sim.wall_load(w);
+      out.loads.insert(out.loads.end(), {l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y,
+                                         l.torque.z, l.power});
+    }
+  }
+  const dem::Particles& p = sim.particles();
+  for (int64_t k = 0; k < id; ++k) {
+    const auto i = std::size_t(sim.index_of(k));
+    for (const Vec3& v : {p.position[i], p.velocity[i], p.angular_velocity[i], p.force[i]}) {
+      out.state.insert(out.state.end(), {v.x, v.y, v.z});
+    }
+  }
+  return out;
+}
+
+TEST(WallCore, PlanetaryBowlRunIsBitwiseTheSameWithAndWithoutSkipping) {
+  const BowlRun full = run_bowl(false, 1);
+  const BowlRun skip = run_bowl(true, 1);
+  const BowlRun skip2 = run_bowl(true, 2);
+  EXPECT_GT(full.plane_records, 100);  // the bottom's and the lid's contacts begin and end
+  EXPECT_TRUE(bitwise_equal(full.state, skip.state));
+  EXPECT_TRUE(bitwise_equal(full.loads, skip.loads));
+  EXPECT_TRUE(bitwise_equal(full.state, skip2.state));
   EXPECT_TRUE(bitwise_equal(full.loads, skip2.loads));
 }
 
