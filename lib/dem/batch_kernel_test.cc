@@ -158,5 +158,56 @@ TEST(PairSearch, WideSearchFindsTheScalarSearchsPairs) {
   EXPECT_GT(images_seen, 1000u);
 }
 
+// The two-level search (neighbor_list.cc, large_pairs: cells sized by the small particles, the
+// large ones' pairs found apart) against the one-level search: the same offsets, neighbours and
+// images, for 25 balls of 10 mm among 3000 grains of 1.0-1.35 mm (as the P6 with clinker), in a
+// box the balls fill densely and in a sparse one (whose cells are enlarged), with the wide and
+// the scalar walk, 1 and 2 threads. A ball placed against the box's corner and one beyond the
+// box (the cells clamp) included.
+TEST(PairSearch, TwoLevelSearchFindsTheOneLevelSearchsPairs) {
+  const char* env = std::getenv("CLINKER_TEST_SEED");
+  const uint64_t seed = env ? std::strtoull(env, nullptr, 10) : 7;
+  std::printf("seed %llu (CLINKER_TEST_SEED)\n", static_cast<unsigned long long>(seed));
+  uint64_t counter = 0;
+  auto u = [&](uint64_t stream) { return counter_uniform(seed, 2, stream, counter++); };
+  std::size_t pairs_seen = 0, large_pairs_seen = 0;
+  for (const double side : {0.04, 0.3}) {
+    Particles p;
+    for (int k = 0; k < 3025; ++k) {
+      ParticleInit init;
+      const bool ball = k % 121 == 60;  // 25 balls, spread over the indices
+      init.position = {side * u(1), side * u(1), 0.5 * side * u(1)};
+      if (k == 60) init.position = {0, 0, 0};
+      if (k == 181) init.position = {side + 0.004, 0.5 * side, -0.003};
+      init.radius = ball ? 0.01 : 1e-3 * (1.0 + 0.35 * u(2));
+      init.density = 3150;
+      p.add(init);
+    }
+    Domain domain;
+    domain.hi = {side, side, 0.5 * side};
+    for (const bool wide : {true, false}) {
+      for (int threads : {1, 2}) {
+        NeighborList two, one;
+        two.wide_search = one.wide_search = wide;
+        one.two_level_search = false;
+        two.build(p, domain, 0.2e-3, threads, {}, false);
+        one.build(p, domain, 0.2e-3, threads, {}, false);
+        EXPECT_GT(two.cells()[0], one.cells()[0]) << "the two-level search was not taken";
+        ASSERT_EQ(two.offset, one.offset) << "side " << side << ", wide " << wide;
+        ASSERT_EQ(two.neighbor, one.neighbor);
+        ASSERT_EQ(two.image, one.image);
+        pairs_seen += one.n_slots();
+        for (std::size_t i = 0; i < p.size(); ++i) {
+          for (uint32_t s = one.offset[i]; s < one.offset[i + 1]; ++s) {
+            large_pairs_seen += p.radius[i] > 0.005 || p.radius[one.neighbor[s]] > 0.005;
+          }
+        }
+      }
+    }
+  }
+  EXPECT_GT(pairs_seen, 20000u);
+  EXPECT_GT(large_pairs_seen, 2000u);
+}
+
 }  // namespace
 }  // namespace clinker::dem

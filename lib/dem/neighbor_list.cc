@@ -353,6 +353,14 @@ void NeighborList::restore_geometry(const std::vector<Vec3>& shifts, const Domai
 struct NeighborList::BuildTeam {
   int size = 1;
   std::size_t n_cells = 0;
+  // Two-level search: the large particles sit in one more bin after the grid's (which no
+  // stencil visits), and every pair with one of them is found by large_pairs, within
+  // `reach_cells` cells of the large one, and kept by its lower index: [i] the partners j > i.
+  bool two_level = false;
+  double large_above = 0;  // a particle is large if its radius exceeds this
+  int reach_cells = 0;
+  std::vector<uint32_t> large_offset, large_j;
+  std::size_t bins() const { return n_cells + (two_level ? 1 : 0); }
   bool carry_in_place = false;
   // [thread][cell] counts, then fill positions; [thread][particle] the same for the reverse CSR.
   std::unique_ptr<uint32_t[]> cell_count, reverse_count;
@@ -411,7 +419,29 @@ void NeighborList::build(const Particles& p, const Domain& domain, double skin, 
   const std::size_t n = p.size();
   double r_max = 0;
   for (double r : p.radius) r_max = std::max(r_max, r);
-  double cell_size = 2 * r_max + skin;
+  // Two levels where at most 1/16 of the particles are larger than half the largest radius and
+  // the large ones' stencils visit no more cells than the one-level walk's 27 a particle, about
+  // (P6: 25 balls of 10 mm among 3702 clinker particles of 1.35 mm at most, whose cells shrink
+  // from 20 mm to 2.9 mm; each ball's stencil is 9³ of them).
+  // Not with a periodic axis (the pairs found apart carry no image). Our choice of thresholds.
+  double r_small = 0;
+  std::size_t n_large = 0;
+  for (double r : p.radius) {
+    if (r > 0.5 * r_max) {
+      ++n_large;
+    } else {
+      r_small = std::max(r_small, r);
+    }
+  }
+  bool two_level = two_level_search && r_small > 0 && 16 * n_large <= n &&
+                   !(domain.periodic[0] || domain.periodic[1] || domain.periodic[2]);
+  int reach_cells = 0;
+  if (two_level) {
+    reach_cells = int(std::floor((r_max + r_small + skin) / (2 * r_small + skin))) + 1;
+    const double stencil = std::pow(2.0 * reach_cells + 1, 3);
+    two_level = double(n_large) * stencil <= 32.0 * double(n);
+  }
+  double cell_size = 2 * (two_level ? r_small : r_max) + skin;
   const Vec3 length = domain.length();
   const double lengths[3] = {length.x, length.y, length.z};
   // A sparse system in a big box: enlarge the cells so that there are at most ~8 per particle
@@ -461,11 +491,17 @@ void NeighborList::build(const Particles& p, const Domain& domain, double skin, 
 
   BuildTeam team;
   team.n_cells = std::size_t(cells_[0]) * cells_[1] * cells_[2];
+  team.two_level = two_level;
+  team.large_above = 0.5 * r_max;
+  if (two_level) {
+    // The large particles' reach in cells of the size finally taken (a sparse box enlarges them).
+    team.reach_cells = int(std::floor((r_max + r_small + skin) / cell_size)) + 1;
+  }
   // Without a permutation (and with the ledger as it was) the history is carried in place, in
   // the build's parallel phases; otherwise by carry_history after them.
   team.carry_in_place = order.empty() && keep_ledger == !old_sums_.empty() && !old_offset_.empty();
   cell_of_.resize(n);
-  cell_start_.resize(team.n_cells + 1);
+  cell_start_.resize(team.bins() + 1);
   cell_particles_.resize(n);
   offset.resize(n + 1);
   reverse_offset.resize(n + 1);
@@ -477,11 +513,15 @@ void NeighborList::build(const Particles& p, const Domain& domain, double skin, 
     {
       team.size = nt;
       team.thread.resize(std::size_t(nt));
-      team.cell_count = std::make_unique_for_overwrite<uint32_t[]>(std::size_t(nt) * team.n_cells);
+      team.cell_count = std::make_unique_for_overwrite<uint32_t[]>(std::size_t(nt) * team.bins());
       team.reverse_count = std::make_unique_for_overwrite<uint32_t[]>(std::size_t(nt) * n);
       if (team.carry_in_place) team.dest.resize(old_shear_.size());
     }
     bin_particles(p, domain, team, t);
+    if (team.two_level) {
+#pragma omp single
+      large_pairs(p, skin, domain, team);
+    }
     find_pairs(p, skin, domain, team, t);
     // The per-slot arrays sized, each by one thread (their fill costs page faults).
     const std::size_t slots = offset[n];
@@ -527,7 +567,7 @@ void NeighborList::build(const Particles& p, const Domain& domain, double skin, 
 void NeighborList::bin_particles(const Particles& p, const Domain& domain, BuildTeam& team, int t) {
   // Counting sort of the particles into cells (ascending index within a cell).
   const int nt = team.size;
-  const std::size_t n = p.size(), n_cells = team.n_cells;
+  const std::size_t n = p.size(), n_cells = team.bins();
   const Vec3 length = domain.length();
   uint32_t* count = team.cell_count.get();
   uint32_t* mine = count + std::size_t(t) * n_cells;
@@ -539,6 +579,7 @@ void NeighborList::bin_particles(const Particles& p, const Domain& domain, Build
     const int cy = cell_coordinate(x.y, domain.lo.y, length.y, cells_[1]);
     const int cz = cell_coordinate(x.z, domain.lo.z, length.z, cells_[2]);
     cell_of_[i] = static_cast<uint32_t>((std::size_t(cz) * cells_[1] + cy) * cells_[0] + cx);
+    if (team.two_level && p.radius[i] > team.large_above) cell_of_[i] = uint32_t(team.n_cells);
     ++mine[cell_of_[i]];
   }
 #pragma omp barrier
@@ -565,6 +606,57 @@ inline bool wrap_cell(int& c, int n, bool periodic, int& s) {
 }
 
 }  // namespace
+
+void NeighborList::large_pairs(const Particles& p, double skin, const Domain& domain,
+                               BuildTeam& team) {
+  // Every pair with a large particle J (the extra bin, ascending): the small particles of the
+  // cells within reach_cells of J's, and the large ones after J. Each pair is tested as
+  // find_pairs tests it, from its lower index i (d = x_i - (x_j + 0), against R_i + R_j + skin),
+  // and filed under i.
+  const std::size_t n = p.size();
+  const Vec3* __restrict x = p.position.data();
+  const double* __restrict radius = p.radius.data();
+  const uint32_t* large = cell_particles_.data() + cell_start_[team.n_cells];
+  const std::size_t n_large = cell_start_[team.n_cells + 1] - cell_start_[team.n_cells];
+  const Vec3 no_shift = shift_[kNoShift];
+  const Vec3 length = domain.length();
+  std::vector<std::pair<uint32_t, uint32_t>> found;
+  auto test = [&](uint32_t a, uint32_t b) {
+    const uint32_t i = std::min(a, b), j = std::max(a, b);
+    const Vec3 d = x[i] - (x[j] + no_shift);
+    const double cut = radius[i] + radius[j] + skin;
+    if (norm2(d) < cut * cut) found.emplace_back(i, j);
+  };
+  const int k = team.reach_cells;
+  for (std::size_t q = 0; q < n_large; ++q) {
+    const uint32_t big = large[q];
+    const Vec3 xb = x[big];
+    const int c[3] = {cell_coordinate(xb.x, domain.lo.x, length.x, cells_[0]),
+                      cell_coordinate(xb.y, domain.lo.y, length.y, cells_[1]),
+                      cell_coordinate(xb.z, domain.lo.z, length.z, cells_[2])};
+    int lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::max(0, c[a] - k);
+      hi[a] = std::min(cells_[a] - 1, c[a] + k);
+    }
+    for (int z = lo[2]; z <= hi[2]; ++z) {
+      for (int y = lo[1]; y <= hi[1]; ++y) {
+        const std::size_t row = (std::size_t(z) * cells_[1] + y) * cells_[0];
+        for (uint32_t m = cell_start_[row + lo[0]]; m < cell_start_[row + hi[0] + 1]; ++m) {
+          test(big, cell_particles_[m]);
+        }
+      }
+    }
+    for (std::size_t r = q + 1; r < n_large; ++r) test(big, large[r]);
+  }
+  // Filed by i (a counting sort); find_pairs sorts each particle's partners.
+  team.large_offset.assign(n + 1, 0);
+  for (const auto& [i, j] : found) ++team.large_offset[i + 1];
+  for (std::size_t i = 0; i < n; ++i) team.large_offset[i + 1] += team.large_offset[i];
+  team.large_j.resize(found.size());
+  std::vector<uint32_t> at(team.large_offset.begin(), team.large_offset.end() - 1);
+  for (const auto& [i, j] : found) team.large_j[at[i]++] = j;
+}
 
 void NeighborList::find_pairs(const Particles& p, double skin, const Domain& domain,
                               BuildTeam& team, int t) {
@@ -603,7 +695,12 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
       stretches[n_stretches++] = {first, last, code};
       candidates += last - first;
     };
-    for (int dz = -1; dz <= 1; ++dz) {
+    // Two levels: a large particle's pairs are all among the ones found apart; a small one's
+    // with large partners too.
+    const bool large_i = team.two_level && std::size_t(c) == team.n_cells;
+    const uint32_t* apart = team.two_level ? team.large_j.data() + team.large_offset[i] : nullptr;
+    const uint32_t n_apart = team.two_level ? team.large_offset[i + 1] - team.large_offset[i] : 0;
+    for (int dz = -1; dz <= 1 && !large_i; ++dz) {
       int z = cz + dz, sz = 0;
       if (!wrap_cell(z, ncz, periodic[2], sz)) continue;
       for (int dy = -1; dy <= 1; ++dy) {
@@ -629,9 +726,9 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
       }
     }
     // Room for every candidate, and 8 more for the wide search's whole-vector stores.
-    if (candidates + 8 > local_j.size()) {
-      local_j.resize(2 * (candidates + 8));
-      local_image.resize(2 * (candidates + 8));
+    if (candidates + n_apart + 8 > local_j.size()) {
+      local_j.resize(2 * (candidates + n_apart + 8));
+      local_image.resize(2 * (candidates + n_apart + 8));
     }
     uint32_t* out_j = local_j.data();
     uint8_t* out_image = local_image.data();
@@ -660,6 +757,10 @@ void NeighborList::find_pairs(const Particles& p, double skin, const Domain& dom
         const internal::CellStretch& st = stretches[q];  // one cell
         walk(st.first, st.end, shift_[st.code], st.code);
       }
+    }
+    for (uint32_t q = 0; q < n_apart; ++q, ++m) {
+      out_j[m] = apart[q];
+      out_image[m] = kNoShift;
     }
     // A j is listed once (each neighbouring cell is visited once, or, along a two-cell periodic
     // axis, twice with shifts of which at most one brings j within the cut-off), so the order

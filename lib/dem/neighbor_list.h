@@ -194,6 +194,10 @@ class NeighborList {
   // Whether build() searches with AVX-512 where the CPU has it (pair_search_wide.h; the same
   // lists as the scalar search). Tests turn it off to compare.
   bool wide_search = true;
+  // Whether build() may search in two levels where a few particles are much larger than the
+  // rest (the P6's balls among clinker): cells sized by the small ones, the large ones' pairs
+  // found apart (large_pairs); the same lists. Tests turn it off to compare.
+  bool two_level_search = true;
   // Per slot, set by ForceContributor::neighbor_list_built: 1 skips the pair in the contact loop
   // (e.g. elements joined by a beam). Empty: no exclusions. Reset at every build.
   std::vector<uint8_t> excluded;
@@ -226,6 +230,7 @@ class NeighborList {
   void bin_particles(const Particles& p, const Domain& domain, BuildTeam& team, int thread);
   void find_pairs(const Particles& p, double skin, const Domain& domain, BuildTeam& team,
                   int thread);
+  void large_pairs(const Particles& p, double skin, const Domain& domain, BuildTeam& team);
   void link_slots(BuildTeam& team, int thread);
   void carry_history(const std::vector<uint32_t>& order, bool keep_ledger);
   void carry_in_place(std::vector<uint32_t>& dest, std::size_t carried);
