@@ -39,6 +39,28 @@
 
 namespace clinker::dem::internal {
 
+// One row of a linear law's table as the batched law reads it per pair, where the particles'
+// materials differ (the P6's balls and clinker): the parameters and the factors the one-row loop
+// takes out of the loop, computed with the same operations.
+struct LinearRow {
+  double kn = 0, kt = 0, cn_factor = 0, ct_factor = 0, friction = 0, mu_r = 0, adhesion = 0;
+  bool clip = true, rolls = false, kt_zero = true;
+  static LinearRow of(const LinearSpringDashpot::Params& p) {
+    LinearRow r;
+    r.kn = p.kn;
+    r.kt = p.kt;
+    r.cn_factor = 2.0 * p.zeta_n;
+    r.ct_factor = 2.0 * p.zeta_t;
+    r.friction = p.friction;
+    r.mu_r = p.rolling_friction;
+    r.adhesion = 2.0 * M_PI * p.work_of_adhesion;
+    r.clip = !p.allow_tensile;
+    r.rolls = p.rolling_friction != 0.0;
+    r.kt_zero = p.kt == 0.0;
+    return r;
+  }
+};
+
 // Scratch of one thread: structure of arrays, one entry per touching pair of the chunk.
 struct PairBatch {
   static constexpr std::size_t kFields = 36;
@@ -46,6 +68,7 @@ struct PairBatch {
   std::size_t capacity = 0, pair_stride = 0;
   std::vector<double> storage;
   std::vector<uint32_t> slot, j, i, contact, reset, reset_owner, reset_contact;
+  std::vector<uint32_t> row;  // per touching pair: its table row (a table of several rows)
   double* f[kFields] = {};
   // Monodisperse systems (every sphere of one radius and one mass, as both benchmarks): the
   // pair's R_i + R_j, R*, m* are then constants, computed once with the generic loop's
@@ -57,6 +80,8 @@ struct PairBatch {
   // a mill's balls and walls, gives every pair the same row, and the batched loop may run).
   bool one_material = false;
   int32_t material = 0;
+  // The linear law's rows, where the particles' materials differ (LinearRow; thread 0's batch).
+  std::vector<LinearRow> rows;
   int64_t checked_at_build = -1;
   // Whether chunks may hold up to kLarge slots (else kSmall): only where the larger scratch of
   // every thread is under 2 % of the particles' memory budget (400 bytes each), so that a small
@@ -86,6 +111,7 @@ struct PairBatch {
     reset.resize(capacity);
     reset_owner.resize(capacity);
     reset_contact.resize(capacity);
+    row.resize(capacity);
   }
   // The fields, one entry per touching pair of the chunk, `pair_stride` apart. Up to kLarge
   // pairs the stride is one of two constants, kSmall or kLarge, so that the sweeps address all
@@ -107,7 +133,7 @@ struct PairBatch {
   std::size_t bytes() const {
     return storage.capacity() * sizeof(double) +
            (slot.capacity() + j.capacity() + i.capacity() + contact.capacity() + reset.capacity() +
-            reset_owner.capacity() + reset_contact.capacity()) *
+            reset_owner.capacity() + reset_contact.capacity() + row.capacity()) *
                sizeof(uint32_t);
   }
 };
@@ -166,20 +192,23 @@ void lammps_law_batch(const LammpsHertzHistory::Params& p, bool update, double d
 // the generic loop fills its kinematics (contact-point arms), with its rolling couple and
 // adhesion; writes the force, the spring, i's torque term a_i tor - M_r (kTx..) and j's,
 // a_j tor + M_r (kTjx..), and the energy terms as lammps_law_batch does.
+// With `rows`, pair e takes rows[row[e]] instead of p (and uniform must be null).
 void linear_law_batch(const LinearSpringDashpot::Params& p, bool update, double dt,
                       double* const* f, std::size_t n, EnergyTerms terms = EnergyTerms::kNone,
-                      const UniformPair* uniform = nullptr, std::size_t stride = 0);
+                      const UniformPair* uniform = nullptr, std::size_t stride = 0,
+                      const LinearRow* rows = nullptr, const uint32_t* row = nullptr);
 
-// The batched law of `Law` (the laws that have one).
+// The batched law of `Law` (the laws that have one; rows: the linear law's only).
 template <class Law>
 inline void law_batch(const typename Law::Params& p, bool update, double dt, double* const* f,
                       std::size_t n, EnergyTerms terms, const UniformPair* uniform,
-                      std::size_t stride) {
+                      std::size_t stride, const LinearRow* rows, const uint32_t* row) {
   if constexpr (std::is_same_v<Law, LammpsHertzHistory>) {
+    CLINKER_CHECK(rows == nullptr);
     lammps_law_batch(p, update, dt, f, n, terms, uniform, stride);
   } else {
     static_assert(std::is_same_v<Law, LinearSpringDashpot>);
-    linear_law_batch(p, update, dt, f, n, terms, uniform, stride);
+    linear_law_batch(p, update, dt, f, n, terms, uniform, stride, rows, row);
   }
 }
 
@@ -240,14 +269,17 @@ inline double* batch_field(double* const* f, std::size_t k) {
   return kCap ? f[0] + k * kCap : f[k];
 }
 
-template <bool kUniform, std::size_t kCap>
+// With kRows, also each pair's table row, material_i × n_materials + material_j.
+template <bool kUniform, std::size_t kCap, bool kRows = false>
 __attribute__((noinline)) void gather_pairs(
     const Vec3* __restrict x, const Vec3* __restrict v, const Vec3* __restrict w,
     const double* __restrict radius, const double* __restrict mass,
     const uint32_t* __restrict neighbor, const uint8_t* __restrict image,
     const uint32_t* __restrict contact, const Vec3* __restrict shear, const Vec3* __restrict shifts,
     const uint32_t* __restrict slot, const uint32_t* __restrict owner, uint32_t* __restrict partner,
-    uint32_t* __restrict contact_of, double* const* f, std::size_t n) {
+    uint32_t* __restrict contact_of, double* const* f, std::size_t n,
+    const int32_t* __restrict material = nullptr, int n_materials = 1,
+    uint32_t* __restrict row = nullptr) {
   double* __restrict dx = batch_field<kCap>(f, kDx);
   double* __restrict dy = batch_field<kCap>(f, kDy);
   double* __restrict dz = batch_field<kCap>(f, kDz);
@@ -272,6 +304,7 @@ __attribute__((noinline)) void gather_pairs(
     const uint32_t s = slot[e], i = owner[e];
     const uint32_t j = neighbor[s];
     partner[e] = j;
+    if constexpr (kRows) row[e] = uint32_t(material[i] * n_materials + material[j]);
     const uint32_t c = contact[s];
     contact_of[e] = c;
     Vec3 xj = x[j];
@@ -576,12 +609,13 @@ __attribute__((noinline)) void ledger_pairs(
 // With the ledger and no splits (an infinite max_duration), the contacts' sums are advanced in
 // the scatter (read, advanced and written back next to ξ) and sweep D is not needed: the ended
 // contacts' records go out after the scatter, in slot order.
-template <class Law, bool kSerial, bool kEnergy, bool kLedger, bool kUniform>
+template <class Law, bool kSerial, bool kEnergy, bool kLedger, bool kUniform, bool kRows>
 void pair_pass_batched_as(const PassContext& c, const typename Law::Params& params,
                           std::size_t begin, std::size_t end, ContactOut& out, Vec3 gravity,
                           PairBatch& batch, std::vector<CollisionRecord>* records,
-                          const PairBatch& shape) {
+                          const PairBatch& shape, int n_materials) {
   constexpr Arms kArms = Law::kArms;
+  const LinearRow* rows = kRows ? shape.rows.data() : nullptr;
   constexpr std::size_t kChunk = PairBatch::kChunk;
   Particles& p = *c.particles;
   NeighborList& nl = *c.list;
@@ -598,13 +632,13 @@ void pair_pass_batched_as(const PassContext& c, const typename Law::Params& para
                                       std::size_t e_end, std::size_t n, std::size_t n_reset) {
     if constexpr (kLedger) {
       if (fused) {
-        gather_pairs<kUniform, kCap>(
+        gather_pairs<kUniform, kCap, kRows>(
             p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.radius.data(),
             p.mass.data(), nl.neighbor.data(), nl.image.data(), nl.contact.data(),
             nl.contact_shear.data(), shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
-            batch.contact.data(), batch.f, n);
+            batch.contact.data(), batch.f, n, p.material.data(), n_materials, batch.row.data());
         law_batch<Law>(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, true),
-                       kUniform ? &u : nullptr, kCap);
+                       kUniform ? &u : nullptr, kCap, rows, batch.row.data());
         scatter_pairs<kSerial, kEnergy, kUniform, true, kCap, kArms>(
             p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
             nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(),
@@ -620,13 +654,13 @@ void pair_pass_batched_as(const PassContext& c, const typename Law::Params& para
         return;
       }
     }
-    gather_pairs<kUniform, kCap>(p.position.data(), p.velocity.data(), p.angular_velocity.data(),
-                                 p.radius.data(), p.mass.data(), nl.neighbor.data(),
-                                 nl.image.data(), nl.contact.data(), nl.contact_shear.data(),
-                                 shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
-                                 batch.contact.data(), batch.f, n);
+    gather_pairs<kUniform, kCap, kRows>(
+        p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.radius.data(),
+        p.mass.data(), nl.neighbor.data(), nl.image.data(), nl.contact.data(),
+        nl.contact_shear.data(), shifts, batch.slot.data(), batch.i.data(), batch.j.data(),
+        batch.contact.data(), batch.f, n, p.material.data(), n_materials, batch.row.data());
     law_batch<Law>(params, c.update, c.dt, batch.f, n, energy_terms(kEnergy, kLedger),
-                   kUniform ? &u : nullptr, kCap);
+                   kUniform ? &u : nullptr, kCap, rows, batch.row.data());
     scatter_pairs<kSerial, kEnergy, kUniform, false, kCap, kArms>(
         p.radius.data(), p.mass.data(), p.force.data(), p.torque.data(), nl.contact.data(),
         nl.contact_shear.data(), out, gravity, batch.slot.data(), batch.i.data(), batch.j.data(),
@@ -679,16 +713,26 @@ void pair_pass_batched_as(const PassContext& c, const typename Law::Params& para
   }
 }
 
+// `shape.rows` non-empty (the linear law only): each pair takes its table row (n_materials² of
+// them), not `params`.
 template <class Law, bool kSerial, bool kEnergy, bool kLedger>
 void pair_pass_batched(const PassContext& c, const typename Law::Params& params, std::size_t begin,
                        std::size_t end, ContactOut& out, Vec3 gravity, PairBatch& batch,
-                       std::vector<CollisionRecord>* records, const PairBatch& shape) {
+                       std::vector<CollisionRecord>* records, const PairBatch& shape,
+                       int n_materials) {
+  if constexpr (std::is_same_v<Law, LinearSpringDashpot>) {
+    if (!shape.rows.empty()) {
+      pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, false, true>(
+          c, params, begin, end, out, gravity, batch, records, shape, n_materials);
+      return;
+    }
+  }
   if (shape.uniform) {
-    pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, true>(c, params, begin, end, out, gravity,
-                                                               batch, records, shape);
+    pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, true, false>(
+        c, params, begin, end, out, gravity, batch, records, shape, n_materials);
   } else {
-    pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, false>(c, params, begin, end, out, gravity,
-                                                                batch, records, shape);
+    pair_pass_batched_as<Law, kSerial, kEnergy, kLedger, false, false>(
+        c, params, begin, end, out, gravity, batch, records, shape, n_materials);
   }
 }
 

@@ -11,10 +11,14 @@ namespace {
 // operation on the operands of the generic loop's ContactKinematics (contact-point arms), with
 // selects instead of branches: the discarded arm of a select may divide by zero or take the
 // root of zero, which changes nothing (-fno-trapping-math).
-template <bool kUpdate, EnergyTerms kTerms, bool kUniform, std::size_t kCap>
+// With kRows each pair takes its table row (LinearRow: the same values the one-row form takes
+// out of the loop).
+template <bool kUpdate, EnergyTerms kTerms, bool kUniform, std::size_t kCap, bool kRows>
 __attribute__((always_inline)) inline void linear_loop(const LinearSpringDashpot::Params& p,
                                                        double dt, double* const* f, std::size_t n,
-                                                       const UniformPair& u) {
+                                                       const UniformPair& u,
+                                                       const LinearRow* __restrict rows,
+                                                       const uint32_t* __restrict row) {
   const double* __restrict dx_ = batch_field<kCap>(f, kDx);
   const double* __restrict dy_ = batch_field<kCap>(f, kDy);
   const double* __restrict dz_ = batch_field<kCap>(f, kDz);
@@ -51,14 +55,13 @@ __attribute__((always_inline)) inline void linear_loop(const LinearSpringDashpot
   double* __restrict es_ = batch_field<kCap>(f, kEs);
   double* __restrict eel_ = batch_field<kCap>(f, kEel);
   double* __restrict ov_ = batch_field<kCap>(f, kOv);
-  const double kn = p.kn, kt = p.kt, friction = p.friction, mu_r = p.rolling_friction;
-  const double cn_factor = 2.0 * p.zeta_n, ct_factor = 2.0 * p.zeta_t;  // c = 2 ζ sqrt(k m*)
-  const double adhesion = 2.0 * M_PI * p.work_of_adhesion;              // f_a = 2π W R*
-  const bool clip = !p.allow_tensile;
-  const bool rolls = mu_r != 0.0;
-  const bool kt_zero = kt == 0.0;
+  const LinearRow one = LinearRow::of(p);  // c = 2 ζ sqrt(k m*), f_a = 2π W R*
 #pragma omp simd
   for (std::size_t e = 0; e < n; ++e) {
+    const LinearRow& q = kRows ? rows[row[e]] : one;
+    const double kn = q.kn, kt = q.kt, friction = q.friction, mu_r = q.mu_r;
+    const double cn_factor = q.cn_factor, ct_factor = q.ct_factor, adhesion = q.adhesion;
+    const bool clip = q.clip, rolls = q.rolls, kt_zero = q.kt_zero;
     const double dx = dx_[e], dy = dy_[e], dz = dz_[e];
     double ri, rj, radsum, r_eff, m_eff, inv_radsum;
     if constexpr (kUniform) {
@@ -200,8 +203,17 @@ __attribute__((always_inline)) inline void linear_loop(const LinearSpringDashpot
 // One clone set per (update, energy terms, uniform, fixed stride); the run-time flags pick one.
 #define CLINKER_LINEAR(name, kUpdate, kTerms, kUniform, kCap)                                     \
   CLINKER_LAW_CLONES void name(const LinearSpringDashpot::Params& p, double dt, double* const* f, \
-                               std::size_t n, const UniformPair& u) {                             \
-    linear_loop<kUpdate, EnergyTerms::kTerms, kUniform, kCap>(p, dt, f, n, u);                    \
+                               std::size_t n, const UniformPair& u, const LinearRow*,             \
+                               const uint32_t*) {                                                 \
+    linear_loop<kUpdate, EnergyTerms::kTerms, kUniform, kCap, false>(p, dt, f, n, u, nullptr,     \
+                                                                     nullptr);                    \
+  }
+// Per-pair rows (not uniform: radii and masses are loaded with the rows).
+#define CLINKER_LINEAR_ROWS(name, kUpdate, kTerms, kCap)                                          \
+  CLINKER_LAW_CLONES void name(const LinearSpringDashpot::Params& p, double dt, double* const* f, \
+                               std::size_t n, const UniformPair& u, const LinearRow* rows,        \
+                               const uint32_t* row) {                                             \
+    linear_loop<kUpdate, EnergyTerms::kTerms, false, kCap, true>(p, dt, f, n, u, rows, row);      \
   }
 constexpr std::size_t kSmall = PairBatch::kSmall, kLarge = PairBatch::kLarge;
 CLINKER_LINEAR(linear_0, false, kNone, false, 0)
@@ -240,27 +252,54 @@ CLINKER_LINEAR(linear_32, false, kLedger, true, kLarge)
 CLINKER_LINEAR(linear_33, true, kLedger, true, kLarge)
 CLINKER_LINEAR(linear_34, false, kAccount, true, kLarge)
 CLINKER_LINEAR(linear_35, true, kAccount, true, kLarge)
+CLINKER_LINEAR_ROWS(rows_0, false, kNone, 0)
+CLINKER_LINEAR_ROWS(rows_1, true, kNone, 0)
+CLINKER_LINEAR_ROWS(rows_2, false, kLedger, 0)
+CLINKER_LINEAR_ROWS(rows_3, true, kLedger, 0)
+CLINKER_LINEAR_ROWS(rows_4, false, kAccount, 0)
+CLINKER_LINEAR_ROWS(rows_5, true, kAccount, 0)
+CLINKER_LINEAR_ROWS(rows_6, false, kNone, kSmall)
+CLINKER_LINEAR_ROWS(rows_7, true, kNone, kSmall)
+CLINKER_LINEAR_ROWS(rows_8, false, kLedger, kSmall)
+CLINKER_LINEAR_ROWS(rows_9, true, kLedger, kSmall)
+CLINKER_LINEAR_ROWS(rows_10, false, kAccount, kSmall)
+CLINKER_LINEAR_ROWS(rows_11, true, kAccount, kSmall)
+CLINKER_LINEAR_ROWS(rows_12, false, kNone, kLarge)
+CLINKER_LINEAR_ROWS(rows_13, true, kNone, kLarge)
+CLINKER_LINEAR_ROWS(rows_14, false, kLedger, kLarge)
+CLINKER_LINEAR_ROWS(rows_15, true, kLedger, kLarge)
+CLINKER_LINEAR_ROWS(rows_16, false, kAccount, kLarge)
+CLINKER_LINEAR_ROWS(rows_17, true, kAccount, kLarge)
 #undef CLINKER_LINEAR
+#undef CLINKER_LINEAR_ROWS
 #undef CLINKER_LAW_CLONES
 
 }  // namespace
 
 void linear_law_batch(const LinearSpringDashpot::Params& p, bool update, double dt,
                       double* const* f, std::size_t n, EnergyTerms terms,
-                      const UniformPair* uniform, std::size_t stride) {
+                      const UniformPair* uniform, std::size_t stride, const LinearRow* rows,
+                      const uint32_t* row) {
   using Law = void (*)(const LinearSpringDashpot::Params&, double, double* const*, std::size_t,
-                       const UniformPair&);
+                       const UniformPair&, const LinearRow*, const uint32_t*);
+  const UniformPair none;
+  const int at_stride = stride == PairBatch::kSmall ? 1 : stride == PairBatch::kLarge ? 2 : 0;
+  if (rows) {
+    CLINKER_CHECK(uniform == nullptr);
+    static constexpr Law kRows[18] = {rows_0,  rows_1,  rows_2,  rows_3,  rows_4,  rows_5,
+                                      rows_6,  rows_7,  rows_8,  rows_9,  rows_10, rows_11,
+                                      rows_12, rows_13, rows_14, rows_15, rows_16, rows_17};
+    kRows[(update ? 1 : 0) + 2 * int(terms) + 6 * at_stride](p, dt, f, n, none, rows, row);
+    return;
+  }
   static constexpr Law kLaws[36] = {
       linear_0,  linear_1,  linear_2,  linear_3,  linear_4,  linear_5,  linear_6,  linear_7,
       linear_8,  linear_9,  linear_10, linear_11, linear_12, linear_13, linear_14, linear_15,
       linear_16, linear_17, linear_18, linear_19, linear_20, linear_21, linear_22, linear_23,
       linear_24, linear_25, linear_26, linear_27, linear_28, linear_29, linear_30, linear_31,
       linear_32, linear_33, linear_34, linear_35};
-  const UniformPair none;
-  kLaws[(update ? 1 : 0) + 2 * int(terms) + (uniform ? 6 : 0) +
-        (stride == PairBatch::kSmall   ? 12
-         : stride == PairBatch::kLarge ? 24
-                                       : 0)](p, dt, f, n, uniform ? *uniform : none);
+  kLaws[(update ? 1 : 0) + 2 * int(terms) + (uniform ? 6 : 0) + 12 * at_stride](
+      p, dt, f, n, uniform ? *uniform : none, nullptr, nullptr);
 }
 
 }  // namespace clinker::dem::internal

@@ -461,7 +461,8 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
 
   // lammps_hertz_history and the linear law have a batched, vectorised pair loop with bitwise
   // the same results (batch_kernel.h): with one material, or with several (a mill's balls and
-  // walls) where every particle has the same one, so that every pair takes one row.
+  // walls) where every particle has the same one, so that every pair takes one row; the linear
+  // law also where the particles' materials differ (each pair then reads its row).
   using Law = typename TableLaw<Table>::type;
   constexpr bool kBatchable =
       std::is_same_v<Law, LammpsHertzHistory> || std::is_same_v<Law, LinearSpringDashpot>;
@@ -483,13 +484,22 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
     }
     shape.large_chunks = internal::PairBatch::large_chunks_fit(n, threads);
     shape.wide_cull = internal::wide_available(n);
+    // The linear law where the particles' materials differ: each pair takes its table row.
+    shape.rows.clear();
+    if constexpr (std::is_same_v<Law, LinearSpringDashpot>) {
+      if (!kOne && !shape.one_material) {
+        for (const auto& row : table.pair) shape.rows.push_back(internal::LinearRow::of(row));
+      }
+    }
   }
-  const bool batched =
-      kBatchable && options_.batched_kernels && (kOne || pair_batches_[0].one_material);
-  // The one row every pair takes in the batched loop.
+  const bool batched = kBatchable && options_.batched_kernels &&
+                       (kOne || pair_batches_[0].one_material || !pair_batches_[0].rows.empty());
+  // The one row every pair takes in the batched loop (unused with per-pair rows).
   auto batch_params = [&]() -> const auto& {
     if constexpr (kBatchable) {
-      return kOne ? table.pair[0] : table.at(pair_batches_[0].material, pair_batches_[0].material);
+      return kOne || !pair_batches_[0].one_material
+                 ? table.pair[0]
+                 : table.at(pair_batches_[0].material, pair_batches_[0].material);
     } else {
       return table;
     }
@@ -510,7 +520,7 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
       if constexpr (kBatchable) {
         internal::pair_pass_batched<Law, true, kEnergy, kLedger>(
             ctx, batch_params(), 0, n, serial, options_.gravity, pair_batches_[0],
-            kLedger ? &records[0] : nullptr, pair_batches_[0]);
+            kLedger ? &records[0] : nullptr, pair_batches_[0], table.n_materials);
       }
     } else {
       internal::pair_pass<Table, kOne, kEnergy, kLedger, true>(ctx, table, 0, n, serial,
@@ -573,7 +583,7 @@ bool Simulation::force_pass(const Table& table, bool update_history, bool advanc
         if constexpr (kBatchable) {
           internal::pair_pass_batched<Law, false, kEnergy, kLedger>(
               ctx, batch_params(), begin, end, out, options_.gravity, pair_batches_[t],
-              kLedger ? &records[t] : nullptr, pair_batches_[0]);
+              kLedger ? &records[t] : nullptr, pair_batches_[0], table.n_materials);
         }
       } else {
         internal::pair_pass<Table, kOne, kEnergy, kLedger, false>(ctx, table, begin, end, out,

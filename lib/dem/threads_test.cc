@@ -269,13 +269,13 @@ TEST(Reproducibility, BatchedLammpsLoopEqualsTheGenericLoopBitwise) {
 TEST(Reproducibility, BatchedLinearLoopEqualsTheGenericLoopBitwise) {
   // The linear law (the mills') runs the batched loop (batch_kernel.h, batch_linear.cc) unless
   // batched_kernels is off: with one material, or with two (balls and walls, as a mill's table)
-  // where every sphere has the same one. The agitated box (600 spheres of random radii, or of
-  // one radius for the loop's monodisperse form; floor and moving lid of material 1; rebuilds,
-  // re-sorts, periodic images) with friction, a rolling couple, adhesion and, in one model, a
-  // tensile force: states, energy accounts and collision records (split at 2e-5 s, or never,
-  // where the loop advances the lives' sums in its scatter) bitwise the generic loop's, with
-  // 1 and 2 threads. A sphere of another material in the batch's table makes the pass take the
-  // generic loop (checked to stay bitwise too, trivially).
+  // where every sphere has the same one, or with spheres of several. The agitated box (600 spheres
+  // of random radii, or of one radius for the loop's monodisperse form; floor and moving lid of
+  // material 1; rebuilds, re-sorts, periodic images) with friction, a rolling couple, adhesion and,
+  // in one model, a tensile force; and spheres of two materials (every fifth a softer, stickier
+  // grain, tensile among its kind; the walls' row the third), where each pair reads its row:
+  // states, energy accounts and collision records (split at 2e-5 s, or never, where the loop
+  // advances the lives' sums in its scatter) bitwise the generic loop's, with 1 and 2 threads.
   LinearSpringDashpot::Params balls;
   balls.kn = 2e4;
   balls.kt = 0.8 * balls.kn;
@@ -288,6 +288,18 @@ TEST(Reproducibility, BatchedLinearLoopEqualsTheGenericLoopBitwise) {
   walls.friction = 0.3;
   walls.rolling_friction = 0.0;
   walls.work_of_adhesion = 0.0;
+  // A second kind of sphere (clinker among balls): softer, more damped, stickier, and with a
+  // tensile force between its own kind.
+  LinearSpringDashpot::Params grains = balls;
+  grains.kn = 0.5 * balls.kn;
+  grains.kt = 0.3 * grains.kn;
+  grains.zeta_n = damping_ratio_for_restitution(0.4);
+  grains.friction = 0.7;
+  grains.rolling_friction = 0.1;
+  grains.work_of_adhesion = 0.05;
+  LinearSpringDashpot::Params grains_on_grains = grains;
+  grains_on_grains.allow_tensile = true;
+  grains_on_grains.rolling_friction = 0.0;
   LinearSpringDashpot::Params tensile = balls;
   tensile.allow_tensile = true;
   tensile.rolling_friction = 0.0;
@@ -302,8 +314,10 @@ TEST(Reproducibility, BatchedLinearLoopEqualsTheGenericLoopBitwise) {
       {"two materials", make_contact_model(2, {balls, walls, walls, walls}), false, -1},
       {"two materials, one radius", make_contact_model(2, {balls, walls, walls, walls}), true, -1},
       {"one material, tensile", single_material<LinearSpringDashpot>(tensile), false, -1},
-      {"a sphere of the walls' material (generic)",
-       make_contact_model(2, {balls, walls, walls, walls}), false, 1},
+      {"spheres of two materials (a row per pair)",
+       make_contact_model(
+           3, {balls, grains, walls, grains, grains_on_grains, walls, walls, walls, walls}),
+       false, 1},
   };
   for (const Case& c : cases) {
     for (const double max_duration : {2e-5, std::numeric_limits<double>::infinity()}) {
