@@ -169,6 +169,33 @@ dem::LawTable<dem::LinearSpringDashpot> soft_linear_table(double friction) {
   return table;
 }
 
+// `steps` steps, recording every wall's force, torque and power after each.
+std::vector<double> run_recording_loads(dem::Simulation& sim, int steps) {
+  std::vector<double> loads;
+  for (int step = 0; step < steps; ++step) {
+    sim.step();
+    for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+      const dem::WallLoad& l = sim.wall_load(w);
+      loads.insert(loads.end(),
+                   {l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y, l.torque.z, l.power});
+    }
+  }
+  return loads;
+}
+
+// Position, velocity, spin and force of every particle, in id order (ids 0 .. n-1).
+std::vector<double> state_by_id(const dem::Simulation& sim) {
+  const dem::Particles& p = sim.particles();
+  std::vector<double> state;
+  for (int64_t k = 0; k < int64_t(p.size()); ++k) {
+    const auto i = std::size_t(sim.index_of(k));
+    for (const Vec3& v : {p.position[i], p.velocity[i], p.angular_velocity[i], p.force[i]}) {
+      state.insert(state.end(), {v.x, v.y, v.z});
+    }
+  }
+  return state;
+}
+
 struct DrumRun {
   std::vector<double> state;    // id order: position, velocity, spin, force
   std::vector<double> records;  // every ledger record's fields, in order
@@ -230,21 +257,8 @@ DrumRun run_drum(bool skip_core, int threads) {
       }
     }
   }
-  for (int step = 0; step < 3000; ++step) {
-    sim.step();
-    for (std::size_t w = 0; w < 2; ++w) {
-      const dem::WallLoad& l = sim.wall_load(w);
-      out.loads.insert(out.loads.end(), {l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y,
-                                         l.torque.z, l.power});
-    }
-  }
-  const dem::Particles& p = sim.particles();
-  for (int64_t k = 0; k < id; ++k) {
-    const auto i = std::size_t(sim.index_of(k));
-    for (const Vec3& v : {p.position[i], p.velocity[i], p.angular_velocity[i], p.force[i]}) {
-      out.state.insert(out.state.end(), {v.x, v.y, v.z});
-    }
-  }
+  out.loads = run_recording_loads(sim, 3000);
+  out.state = state_by_id(sim);
   return out;
 }
 
@@ -315,21 +329,8 @@ BowlRun run_bowl(bool skip, int threads) {
     p.id = id++;
     sim.add_particle(p);
   }
-  for (int step = 0; step < 2000; ++step) {
-    sim.step();
-    for (std::size_t w = 0; w < 3; ++w) {
-      const dem::WallLoad& l = sim.wall_load(w);
-      out.loads.insert(out.loads.end(), {l.force.x, l.force.y, l.force.z, l.torque.x, l.torque.y,
-                                         l.torque.z, l.power});
-    }
-  }
-  const dem::Particles& p = sim.particles();
-  for (int64_t k = 0; k < id; ++k) {
-    const auto i = std::size_t(sim.index_of(k));
-    for (const Vec3& v : {p.position[i], p.velocity[i], p.angular_velocity[i], p.force[i]}) {
-      out.state.insert(out.state.end(), {v.x, v.y, v.z});
-    }
-  }
+  out.loads = run_recording_loads(sim, 2000);
+  out.state = state_by_id(sim);
   return out;
 }
 
